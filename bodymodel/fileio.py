@@ -1,0 +1,94 @@
+"""Atomic writes and safe loading shared by every file format."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import tempfile
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+
+from bodymodel.errors import InputError
+
+
+def check_output_path(path: str | os.PathLike, suffixes: tuple[str, ...] | None = None) -> Path:
+    """Check that ``path`` can be written: its folder exists and is writable.
+
+    Raises:
+        InputError: for a missing or read-only folder, or a suffix not in ``suffixes``.
+    """
+    p = Path(path)
+    if suffixes is not None and p.suffix.lower() not in suffixes:
+        raise InputError(
+            f"unknown output extension {p.suffix or '(none)'!r} for {p}; use one of "
+            + ", ".join(suffixes)
+        )
+    folder = p.parent if str(p.parent) else Path(".")
+    if not folder.is_dir():
+        raise InputError(f"output folder {folder} does not exist")
+    if not os.access(folder, os.W_OK):
+        raise InputError(f"output folder {folder} cannot be written")
+    return p
+
+
+@contextlib.contextmanager
+def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
+    """Yield a temporary path beside ``path``; rename it onto ``path`` on success.
+
+    An interrupted or failed write leaves ``path`` as it was.
+    """
+    p = check_output_path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=p.suffix, dir=p.parent or ".")
+    os.close(fd)
+    tmp_path = Path(tmp)
+    try:
+        yield tmp_path
+        os.replace(tmp_path, p)
+    finally:
+        if tmp_path.exists():
+            tmp_path.unlink()
+
+
+def write_text(path: str | os.PathLike, text: str) -> None:
+    """Write a text file atomically."""
+    with atomic_path(path) as tmp:
+        tmp.write_text(text)
+
+
+def save_npz(path: str | os.PathLike, **arrays: object) -> None:
+    """``np.savez`` to ``path`` atomically (the name keeps its ``.npz``)."""
+    with atomic_path(path) as tmp:
+        with open(tmp, "wb") as f:
+            np.savez(f, **arrays)
+
+
+def require_file(path: str | os.PathLike) -> Path:
+    """The path of an existing, readable file.
+
+    Raises:
+        InputError: when it is missing, a folder, or unreadable.
+    """
+    p = Path(path)
+    if not p.exists():
+        raise InputError(f"file not found: {p}")
+    if p.is_dir():
+        raise InputError(f"{p} is a folder, not a file")
+    if not os.access(p, os.R_OK):
+        raise InputError(f"cannot read {p}")
+    return p
+
+
+def load_npz(path: str | os.PathLike, required: tuple[str, ...] = ()) -> dict[str, np.ndarray]:
+    """Load an ``.npz`` file without pickles, checking that ``required`` keys exist."""
+    p = require_file(path)
+    try:
+        with np.load(p, allow_pickle=False) as data:
+            out = {k: data[k] for k in data.files}
+    except (OSError, ValueError) as exc:
+        raise InputError(f"{p} is not a readable .npz file ({exc})") from None
+    missing = [k for k in required if k not in out]
+    if missing:
+        raise InputError(f"{p} lacks {', '.join(missing)}; is it the right kind of file?")
+    return out

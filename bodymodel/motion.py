@@ -1,0 +1,139 @@
+"""The ``Motion`` value: a pose per frame of the body, at a frame rate."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+from scipy.spatial.transform import Rotation, Slerp
+
+from bodymodel.anthropometry import BodyParams
+from bodymodel.errors import InputError
+from bodymodel.skeleton import NQ
+
+_QUAT_TOL = 1e-6
+
+
+def _readonly(a: np.ndarray) -> np.ndarray:
+    a = np.array(a, dtype=np.float64, copy=True)
+    a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True)
+class Motion:
+    """A motion of the 30-DOF body.
+
+    Attributes:
+        qpos: (T, 37) float64, read-only: root position (m, world), root quaternion
+            (w, x, y, z, unit), 30 hinge angles (rad) in ``HINGE_NAMES`` order.
+        fps: frames per second (> 0).
+        body: the subject the motion is for.
+    """
+
+    qpos: np.ndarray = field(repr=False)
+    fps: float
+    body: BodyParams = field(default_factory=BodyParams)
+
+    def __post_init__(self) -> None:
+        q = np.asarray(self.qpos, dtype=np.float64)
+        if q.ndim != 2 or q.shape[1] != NQ:
+            raise InputError(f"a motion's qpos must have shape (frames, {NQ}), got {q.shape}")
+        if q.shape[0] < 1:
+            raise InputError("a motion needs at least one frame")
+        bad = ~np.isfinite(q)
+        if bad.any():
+            f, c = np.argwhere(bad)[0]
+            raise InputError(f"motion has a non-finite value (first at frame {f}, column {c})")
+        norms = np.linalg.norm(q[:, 3:7], axis=1)
+        if np.abs(norms - 1.0).max() > _QUAT_TOL:
+            f = int(np.argmax(np.abs(norms - 1.0)))
+            raise InputError(f"root quaternion of frame {f} is not unit (norm {norms[f]:.6g})")
+        if not (np.isfinite(self.fps) and self.fps > 0):
+            raise InputError(f"fps must be a positive number, got {self.fps}")
+        object.__setattr__(self, "qpos", _readonly(q))
+        object.__setattr__(self, "fps", float(self.fps))
+
+    @classmethod
+    def from_qpos(cls, qpos: np.ndarray, fps: float, body: BodyParams | None = None) -> Motion:
+        """A motion from qpos whose quaternions may be off unit length (they are normalised)."""
+        q = np.array(qpos, dtype=np.float64, copy=True)
+        if q.ndim == 2 and q.shape[1] == NQ:
+            n = np.linalg.norm(q[:, 3:7], axis=1, keepdims=True)
+            q[:, 3:7] /= np.where(n > 0, n, 1.0)
+            # a continuous sign, so that differences and interpolation take the short way
+            dots = np.einsum("ij,ij->i", q[1:, 3:7], q[:-1, 3:7])
+            flips = np.concatenate([[1.0], np.cumprod(np.where(dots < 0, -1.0, 1.0))])
+            q[:, 3:7] *= flips[:, None]
+        return cls(q, fps, body or BodyParams())
+
+    @property
+    def n_frames(self) -> int:
+        return int(self.qpos.shape[0])
+
+    @property
+    def duration_s(self) -> float:
+        """Time from the first to the last frame (s)."""
+        return (self.n_frames - 1) / self.fps
+
+    @property
+    def times(self) -> np.ndarray:
+        """(T,) time of each frame (s)."""
+        return np.arange(self.n_frames) / self.fps
+
+    @property
+    def root_pos(self) -> np.ndarray:
+        """(T, 3) root position (m)."""
+        return self.qpos[:, 0:3]
+
+    @property
+    def root_quat(self) -> np.ndarray:
+        """(T, 4) root orientation, quaternion w x y z."""
+        return self.qpos[:, 3:7]
+
+    @property
+    def hinges(self) -> np.ndarray:
+        """(T, 30) hinge angles (rad)."""
+        return self.qpos[:, 7:]
+
+    def with_qpos(self, qpos: np.ndarray) -> Motion:
+        """The same body and rate with other poses."""
+        return Motion.from_qpos(qpos, self.fps, self.body)
+
+    def with_hinges(self, hinges: np.ndarray) -> Motion:
+        """The same root path with other hinge angles (T, 30) in rad."""
+        q = np.array(self.qpos)
+        q[:, 7:] = hinges
+        return Motion(q, self.fps, self.body)
+
+    def frames(self, start: int, stop: int | None = None) -> Motion:
+        """Frames ``start`` to ``stop`` (exclusive), as a motion."""
+        sub = self.qpos[start:stop]
+        if len(sub) == 0:
+            raise InputError(f"frame range {start}:{stop} is empty for {self.n_frames} frames")
+        return Motion(sub, self.fps, self.body)
+
+    def resample(self, fps: float) -> Motion:
+        """The motion at another frame rate over the same time span.
+
+        Positions and hinge angles by cubic splines (not-a-knot), the root orientation
+        by spherical linear interpolation of its quaternions.
+        """
+        if not (np.isfinite(fps) and fps > 0):
+            raise InputError(f"fps must be a positive number, got {fps}")
+        if self.n_frames < 2 or fps == self.fps:
+            return Motion(self.qpos, fps, self.body)
+        t = self.times
+        n_new = int(np.floor(self.duration_s * fps + 1e-9)) + 1
+        t_new = np.arange(n_new) / fps
+        out = np.empty((n_new, NQ))
+        cols = np.r_[0:3, 7:NQ]
+        if self.n_frames >= 4:
+            out[:, cols] = CubicSpline(t, self.qpos[:, cols], axis=0)(t_new)
+        else:
+            for c in cols:
+                out[:, c] = np.interp(t_new, t, self.qpos[:, c])
+        rots = Rotation.from_quat(self.qpos[:, 3:7], scalar_first=True)
+        out[:, 3:7] = Slerp(t, rots)(t_new).as_quat(scalar_first=True)
+        return Motion.from_qpos(out, fps, self.body)

@@ -1,0 +1,1 @@
+"""Video to motion: frames, keyframes, Bezier/Hermite splines, costs, the optimiser."""

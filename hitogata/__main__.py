@@ -1,0 +1,5 @@
+import sys
+
+from hitogata.cli import main
+
+sys.exit(main())

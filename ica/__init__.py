@@ -1,0 +1,1 @@
+"""Motion to independent components and back: whitening, FastICA, editing, interpolation."""
