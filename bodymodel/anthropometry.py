@@ -224,8 +224,9 @@ def link_inertias(params: BodyParams) -> dict[str, LinkInertia]:
     g = geometry(params)
     scale = g.stature / REFERENCE_STATURE_M[params.sex]
     # de Leva's female column sums to 99.99 %: renormalise so the body weighs what it should
-    mass = params.mass_kg / (sum(2 * s.mass_pct if _is_limb(n) else s.mass_pct
-                                 for n, s in t.items()) / 100.0)
+    mass = params.mass_kg / (
+        sum(2 * s.mass_pct if _is_limb(n) else s.mass_pct for n, s in t.items()) / 100.0
+    )
 
     def part(name: str, length: float, top: float) -> tuple[float, np.ndarray, np.ndarray]:
         """A de Leva segment along -z whose proximal landmark is at height ``top``."""

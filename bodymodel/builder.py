@@ -110,7 +110,9 @@ def _add_geoms(body: mujoco.MjsBody, link: str, g: anth.Geometry) -> None:
     cyl = mujoco.mjtGeom.mjGEOM_CYLINDER
 
     def cylinder(name: str, z0: float, z1: float, radius: float) -> None:
-        body.add_geom(name=name, type=cyl, fromto=[0, 0, z0, 0, 0, z1], size=[radius, 0, 0], **common)
+        body.add_geom(
+            name=name, type=cyl, fromto=[0, 0, z0, 0, 0, z1], size=[radius, 0, 0], **common
+        )
 
     if base == "pelvis":
         cylinder("pelvis", -0.02 * h, g.pelvis, _RADIUS["pelvis"] * h)

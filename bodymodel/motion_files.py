@@ -121,7 +121,9 @@ def load_motion_csv(path: str | os.PathLike) -> Motion:
         meta = dict(tok.split("=", 1) for tok in lines[0][1:].split() if "=" in tok)
         lines = lines[1:]
     if not lines or tuple(lines[0].strip().split(",")) != CSV_COLUMNS:
-        raise InputError(f"{p}: not a hitogata motion CSV (expected the header {CSV_COLUMNS[:4]}...)")
+        raise InputError(
+            f"{p}: not a hitogata motion CSV (expected the header {CSV_COLUMNS[:4]}...)"
+        )
     try:
         table = np.loadtxt(io.StringIO("\n".join(lines[1:])), delimiter=",", ndmin=2)
         fps = float(meta.get("fps", "nan"))
@@ -163,7 +165,9 @@ def load_motion(path: str | os.PathLike, **import_options: object) -> Motion:
         from bodymodel.retarget import import_motion
 
         return import_motion(p, **import_options).motion
-    raise InputError(f"unknown motion file type {ext or '(none)'!r} for {p}; use .npz, .csv, .bvh or .amc")
+    raise InputError(
+        f"unknown motion file type {ext or '(none)'!r} for {p}; use .npz, .csv, .bvh or .amc"
+    )
 
 
 def save_motion(path: str | os.PathLike, motion: Motion) -> None:

@@ -68,7 +68,9 @@ class PoseSet:
         frames = np.asarray(self.frames, dtype=np.int64)
         q = np.asarray(self.qpos, dtype=np.float64)
         if frames.ndim != 1 or q.shape != (len(frames), NQ):
-            raise InputError(f"poses need frames (K,) and qpos (K, {NQ}); got {frames.shape}, {q.shape}")
+            raise InputError(
+                f"poses need frames (K,) and qpos (K, {NQ}); got {frames.shape}, {q.shape}"
+            )
         if len(frames) and np.any(np.diff(frames) <= 0):
             raise InputError("pose frame numbers must be strictly increasing")
         if len(frames) and frames[0] < 0:
@@ -129,7 +131,7 @@ def parse_poses(doc: object, source: str = "poses") -> PoseSet:
         raise InputError(f"{source}: the top level must be a JSON object")
     entries = doc.get("poses", doc.get("keyframes"))
     if not isinstance(entries, list):
-        raise InputError(f"{source}: needs a list under \"poses\" (or \"keyframes\")")
+        raise InputError(f'{source}: needs a list under "poses" (or "keyframes")')
     fps = doc.get("fps")
     fps = None if fps is None else _number(fps, f"{source}: fps")
     frames, rows, has_root, weights = [], [], [], []
@@ -143,7 +145,7 @@ def parse_poses(doc: object, source: str = "poses") -> PoseSet:
             raise InputError(f"{where}: unknown field(s) {', '.join(sorted(unknown))}")
         frame = entry.get("frame")
         if isinstance(frame, bool) or not isinstance(frame, int):
-            raise InputError(f"{where}: \"frame\" must be an integer, got {frame!r}")
+            raise InputError(f'{where}: "frame" must be an integer, got {frame!r}')
         q = np.zeros(NQ)
         q[3] = 1.0
         if "root_position_m" in entry:

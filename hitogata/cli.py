@@ -13,9 +13,8 @@ import pkgutil
 import sys
 from collections.abc import Callable, Sequence
 
-from bodymodel.errors import HitogataError
-
 import hitogata.commands
+from bodymodel.errors import HitogataError
 from hitogata import __version__
 
 

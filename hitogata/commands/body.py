@@ -7,7 +7,6 @@ import argparse
 from bodymodel.anthropometry import BodyParams, geometry
 from bodymodel.builder import body_xml
 from bodymodel.fileio import check_output_path, write_text
-
 from hitogata.cli import add_command
 
 

@@ -43,11 +43,11 @@ def test_names_and_levels(body: Body) -> None:
         assert len(bodies) == 1, f"{joint}'s three hinges must sit in one body"
         for k, a in enumerate("xyz"):
             np.testing.assert_array_equal(m.joint(f"{joint}_{a}").axis, np.eye(3)[k])
-    assert {n: l for n, l in LEVELS.items() if l == 0} == {"pelvis": 0}
-    assert {n for n, l in LEVELS.items() if l == 1} == {"torso", "thigh_l", "thigh_r"}
-    assert {n for n, l in LEVELS.items() if l == 2} == {
+    assert {n: lev for n, lev in LEVELS.items() if lev == 0} == {"pelvis": 0}
+    assert {n for n, lev in LEVELS.items() if lev == 1} == {"torso", "thigh_l", "thigh_r"}
+    assert {n for n, lev in LEVELS.items() if lev == 2} == {
         "head", "upper_arm_l", "upper_arm_r", "shank_l", "shank_r"}  # fmt: skip
-    assert {n for n, l in LEVELS.items() if l == 3} == {"forearm_l", "forearm_r"}
+    assert {n for n, lev in LEVELS.items() if lev == 3} == {"forearm_l", "forearm_r"}
     # level k+1 hangs from level k
     for name in LINK_NAMES[1:]:
         parent = m.body(m.body(name).parentid[0]).name

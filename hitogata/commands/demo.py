@@ -1,0 +1,21 @@
+"""``hitogata demo``: the whole pipeline on the sample data shipped in the repo."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from hitogata.cli import add_command
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = add_command(sub, "demo", "run the whole pipeline on the bundled sample data",
+                    "hitogata demo --out demo_out", run)  # fmt: skip
+    p.add_argument("--out", default="demo_out", help="output folder (default demo_out)")
+
+
+def run(args: argparse.Namespace) -> int:
+    from hitogata.demo import run_demo
+
+    run_demo(Path(args.out))
+    return 0
