@@ -161,6 +161,10 @@ def load_motion(path: str | os.PathLike, **import_options: object) -> Motion:
         return load_motion_npz(p)
     if ext == ".csv":
         return load_motion_csv(p)
+    if ext == ".json":
+        from bodymodel.exports import load_motion_json
+
+        return load_motion_json(p)
     if ext in (".bvh", ".amc"):
         from bodymodel.retarget import import_motion
 
