@@ -29,28 +29,54 @@ def run_verb(argv: Sequence[str]) -> None:
     print(f"  ({time.perf_counter() - start:.1f} s)", flush=True)
 
 
-def demo_steps(out: Path) -> list[list[str]]:
-    """The command lines of the demo, writing under ``out``."""
-    walk = DATA / "deepmimic_walk.bvh"
-    o = lambda name: str(out / name)  # noqa: E731
-    return [
+def demo_steps(out: Path, n_components: int | None = None) -> list[list[str]]:
+    """The command lines of the demo, writing under ``out``.
+
+    ``n_components`` is the ICA's component count, known once ``ica fit`` has run; the
+    steps that depend on it are left out while it is ``None``.
+    """
+    walk = DATA / "mixamo_walk.bvh"
+
+    def o(name: str) -> str:
+        return str(out / name)
+
+    steps = [
         # 1. the body and a real motion on it
         ["body", "--out", o("body.xml"), "--force"],
         ["import", str(walk), "--out", o("walk.npz"), "--force"],
         ["info", o("walk.npz")],
         # 2. joint torques, both ways and cross-checked
         ["torques", o("walk.npz"), "--out", o("torques.csv"), "--check", "--force"],
-        [
-            "torques",
-            o("walk.npz"),
-            "--out",
-            o("torques_fixed.npz"),
-            "--fixed-base",
-            "--method",
-            "newton-euler",
-            "--force",
-        ],
-    ]
+        ["torques", o("walk.npz"), "--out", o("torques_fixed.npz"), "--fixed-base",
+         "--method", "newton-euler", "--force"],
+        # 3. see it: two viewpoints, a plot, a BVH for Blender
+        ["render", o("walk.npz"), "--out", o("walk_side.mp4"), "--azimuth", "90",
+         "--elevation", "10", "--follow", "--width", "480", "--height", "360", "--force"],
+        ["render", o("walk.npz"), "--out", o("walk_front.mp4"), "--azimuth", "20",
+         "--elevation", "15", "--follow", "--width", "480", "--height", "360", "--force"],
+        ["plot", o("walk.npz"), "--out", o("walk_angles.png"), "--force"],
+        ["export", o("walk.npz"), "--out", o("walk.bvh"), "--force"],
+        # 4. motion components (ICA): Fig. 3, Fig. 4, an edit
+        ["ica", "fit", o("walk.npz"), "--out", o("walk_ica.npz"), "--force"],
+        ["ica", "plot", o("walk_ica.npz"), o("walk.npz"), "--out", o("fig3_ica.png"), "--force"],
+    ]  # fmt: skip
+    if n_components is None:
+        return steps
+    for c in range(1, n_components + 1):
+        steps += [
+            ["ica", "isolate", o("walk.npz"), "--ica", o("walk_ica.npz"), "--component", str(c),
+             "--out", o(f"walk_ic{c}.npz"), "--force"],
+            ["render", o(f"walk_ic{c}.npz"), "--out", o(f"walk_ic{c}.mp4"), "--azimuth", "60",
+             "--elevation", "10", "--follow", "--width", "320", "--height", "240", "--fast",
+             "--force"],
+        ]  # fmt: skip
+    steps += [
+        ["ica", "edit", o("walk.npz"), "--ica", o("walk_ica.npz"), "--gain", "1=2",
+         "--out", o("walk_ic1x2.npz"), "--force"],
+        ["render", o("walk_ic1x2.npz"), "--out", o("walk_ic1x2.mp4"), "--azimuth", "60",
+         "--elevation", "10", "--follow", "--width", "480", "--height", "360", "--force"],
+    ]  # fmt: skip
+    return steps
 
 
 def run_demo(out: Path) -> None:
@@ -59,7 +85,13 @@ def run_demo(out: Path) -> None:
         raise HitogataError(f"demo data not found at {DATA}; run the demo from a clone of the repo")
     out.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
-    for argv in demo_steps(out):
+    first = demo_steps(out)
+    for argv in first:
+        run_verb(argv)
+    from ica.model import MotionICA
+
+    m = MotionICA.load(out / "walk_ica.npz").n_components
+    for argv in demo_steps(out, m)[len(first) :]:
         run_verb(argv)
     from hitogata.demo_figures import torque_figure
 
