@@ -20,16 +20,17 @@ $(VENV)/.installed-test: pyproject.toml | $(BIN)/activate
 
 venv: $(VENV)/.installed
 
-# The viewer tests need Xvfb; install it where apt can, otherwise say how to get it
-# (those tests are then skipped with that reason).
+# The viewer tests need Xvfb and xdotool; install them where apt can, otherwise say how
+# to get them (those tests are then skipped with that reason).
 xvfb:
-	@command -v Xvfb >/dev/null 2>&1 || { \
+	@if ! command -v Xvfb >/dev/null 2>&1 || ! command -v xdotool >/dev/null 2>&1; then \
 	  if command -v apt-get >/dev/null 2>&1 && [ "$$(id -u)" = 0 ]; then \
-	    (apt-get update -qq && apt-get install -y -qq xvfb >/dev/null) \
-	      || echo "note: could not install xvfb; viewer tests will be skipped"; \
+	    (apt-get update -qq && apt-get install -y -qq xvfb xdotool >/dev/null) \
+	      || echo "note: could not install xvfb/xdotool; viewer tests will be skipped"; \
 	  else \
-	    echo "note: Xvfb not found (Debian/Ubuntu: sudo apt-get install xvfb); viewer tests will be skipped"; \
-	  fi; }
+	    echo "note: Xvfb or xdotool missing (Debian/Ubuntu: sudo apt-get install xvfb xdotool); viewer tests will be skipped"; \
+	  fi; \
+	fi
 
 demo: $(VENV)/.installed
 	$(BIN)/hitogata demo --out demo_out
