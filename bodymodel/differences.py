@@ -25,6 +25,7 @@ from functools import lru_cache
 import mujoco
 import numpy as np
 
+from bodymodel.arrays import readonly
 from bodymodel.errors import InputError
 from bodymodel.motion import Motion
 from bodymodel.skeleton import NQ, NV
@@ -32,12 +33,6 @@ from bodymodel.skeleton import NQ, NV
 _FREE_BODY_XML = """
 <mujoco><worldbody><body><freejoint/><geom size="0.1"/></body></worldbody></mujoco>
 """
-
-
-def _readonly(a: np.ndarray) -> np.ndarray:
-    a = np.array(a, copy=True)
-    a.setflags(write=False)
-    return a
 
 
 @dataclass(frozen=True)
@@ -64,9 +59,9 @@ class Derivatives:
         for name, width in (("qpos", NQ), ("qvel", NV), ("qacc", NV)):
             if np.shape(getattr(self, name)) != (n, width):
                 raise InputError(f"{name} must have shape ({n}, {width})")
-        object.__setattr__(self, "frames", _readonly(np.asarray(self.frames, dtype=np.int64)))
+        object.__setattr__(self, "frames", readonly(self.frames, np.int64))
         for name in ("qpos", "qvel", "qacc"):
-            object.__setattr__(self, name, _readonly(np.asarray(getattr(self, name), float)))
+            object.__setattr__(self, name, readonly(getattr(self, name)))
         object.__setattr__(self, "fps", float(self.fps))
 
     @property

@@ -30,6 +30,7 @@ import mujoco
 import numpy as np
 
 from bodymodel import newton_euler
+from bodymodel.arrays import readonly
 from bodymodel.body import Body, get_body
 from bodymodel.differences import central_differences
 from bodymodel.errors import InputError
@@ -45,12 +46,6 @@ LINK_DOFS: tuple[slice, ...] = (
 )
 """For each link in ``LINK_NAMES`` order, the dofs of the joint that moves it: the root's
 six for the pelvis, the three hinges of the link's joint otherwise."""
-
-
-def _readonly(a: np.ndarray, dtype: type = np.float64) -> np.ndarray:
-    a = np.array(a, dtype=dtype, copy=True)
-    a.setflags(write=False)
-    return a
 
 
 @dataclass(frozen=True)
@@ -85,8 +80,8 @@ class Torques:
             )
         if self.method not in METHODS:
             raise InputError(f"unknown method {self.method!r}; use one of {', '.join(METHODS)}")
-        object.__setattr__(self, "frames", _readonly(frames, np.int64))
-        object.__setattr__(self, "tau", _readonly(tau))
+        object.__setattr__(self, "frames", readonly(frames, np.int64))
+        object.__setattr__(self, "tau", readonly(tau))
         object.__setattr__(self, "dof_names", tuple(self.dof_names))
         object.__setattr__(self, "fixed_base", bool(self.fixed_base))
         object.__setattr__(self, "fps", float(self.fps))

@@ -9,16 +9,11 @@ from scipy.interpolate import CubicSpline
 from scipy.spatial.transform import Rotation, Slerp
 
 from bodymodel.anthropometry import BodyParams
+from bodymodel.arrays import readonly
 from bodymodel.errors import InputError
 from bodymodel.skeleton import NQ
 
 _QUAT_TOL = 1e-6
-
-
-def _readonly(a: np.ndarray) -> np.ndarray:
-    a = np.array(a, dtype=np.float64, copy=True)
-    a.setflags(write=False)
-    return a
 
 
 @dataclass(frozen=True)
@@ -52,7 +47,7 @@ class Motion:
             raise InputError(f"root quaternion of frame {f} is not unit (norm {norms[f]:.6g})")
         if not (np.isfinite(self.fps) and self.fps > 0):
             raise InputError(f"fps must be a positive number, got {self.fps}")
-        object.__setattr__(self, "qpos", _readonly(q))
+        object.__setattr__(self, "qpos", readonly(q))
         object.__setattr__(self, "fps", float(self.fps))
 
     @classmethod

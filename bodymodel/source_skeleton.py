@@ -18,16 +18,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from bodymodel.arrays import readonly
 from bodymodel.errors import InputError
 
 Y_UP_TO_Z_UP = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
 """(3, 3) proper rotation taking source (x, y, z) (Y up, Z forward) to ours (z, x, y)."""
-
-
-def _readonly(a: np.ndarray) -> np.ndarray:
-    a = np.array(a, dtype=np.float64, copy=True)
-    a.setflags(write=False)
-    return a
 
 
 @dataclass(frozen=True)
@@ -84,7 +79,7 @@ class SourceSkeleton:
             a = np.asarray(getattr(self, name))
             if a.shape != shape:
                 raise InputError(f"source skeleton: {name} has shape {a.shape}, expected {shape}")
-            object.__setattr__(self, name, _readonly(a))
+            object.__setattr__(self, name, readonly(a))
         if t < 1:
             raise InputError("source skeleton: the motion has no frames")
         if not all(np.isfinite(getattr(self, n)).all() for n in shapes):

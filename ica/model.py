@@ -30,6 +30,7 @@ from sklearn.decomposition import FastICA
 from sklearn.exceptions import ConvergenceWarning
 
 from bodymodel.anthropometry import BodyParams
+from bodymodel.arrays import readonly
 from bodymodel.errors import InputError
 from bodymodel.fileio import load_npz, save_npz
 from bodymodel.motion import Motion
@@ -43,12 +44,6 @@ DEFAULT_VARIANCE = 0.90
 FUNS = {"tanh": "logcosh", "cube": "cube", "exp": "exp"}
 """Contrast functions: our name (the g of the fixed-point update) -> scikit-learn's."""
 _RANK_TOL = 1e-12
-
-
-def _readonly(a: np.ndarray, dtype: type = np.float64) -> np.ndarray:
-    a = np.array(a, dtype=dtype, copy=True)
-    a.setflags(write=False)
-    return a
 
 
 def component_count(eigenvalues: np.ndarray, variance: float) -> int:
@@ -135,11 +130,11 @@ class MotionICA:
             a = getattr(self, name)
             if not np.isfinite(a).all():
                 raise InputError(f"ICA {name} has a non-finite value")
-            object.__setattr__(self, name, _readonly(a))
+            object.__setattr__(self, name, readonly(a))
         ts = np.zeros((0, n)) if self.train_signals is None else self.train_signals
         tl = np.array([len(ts)]) if self.train_lengths is None else self.train_lengths
-        object.__setattr__(self, "train_signals", _readonly(np.reshape(ts, (-1, n))))
-        object.__setattr__(self, "train_lengths", _readonly(tl, np.int64))
+        object.__setattr__(self, "train_signals", readonly(np.reshape(ts, (-1, n))))
+        object.__setattr__(self, "train_lengths", readonly(tl, np.int64))
         if self.fun not in FUNS:
             raise InputError(
                 f"unknown contrast function {self.fun!r}; use one of {', '.join(FUNS)}"
