@@ -33,6 +33,15 @@ def check_output_path(path: str | os.PathLike, suffixes: tuple[str, ...] | None 
     return p
 
 
+def publish(tmp: Path, path: Path) -> None:
+    """Rename a finished temporary file onto ``path``, with the permissions a plain
+    ``open()`` would have given it (``mkstemp`` creates files readable by the owner only)."""
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o666 & ~umask)
+    os.replace(tmp, path)
+
+
 @contextlib.contextmanager
 def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     """Yield a temporary path beside ``path``; rename it onto ``path`` on success.
@@ -45,11 +54,7 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     tmp_path = Path(tmp)
     try:
         yield tmp_path
-        # mkstemp creates 0600; give the file the permissions a plain open() would
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp_path, 0o666 & ~umask)
-        os.replace(tmp_path, p)
+        publish(tmp_path, p)
     finally:
         if tmp_path.exists():
             tmp_path.unlink()

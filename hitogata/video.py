@@ -26,7 +26,7 @@ from tqdm import tqdm
 
 from bodymodel.camera import Camera
 from bodymodel.errors import InputError
-from bodymodel.fileio import check_output_path
+from bodymodel.fileio import check_output_path, publish
 from bodymodel.motion import Motion
 
 VIDEO_SUFFIXES = (".mp4", ".gif")
@@ -141,7 +141,7 @@ class Mp4Writer(FrameWriter):
     def close(self) -> None:
         try:
             self._gen.close()
-            os.replace(self._tmp, self.path)
+            publish(self._tmp, self.path)
         finally:
             self._tmp.unlink(missing_ok=True)
 
