@@ -1,0 +1,315 @@
+"""Initial estimate by splines (METHOD.md "Initial estimate by splines", 【0012】, eq. 10).
+
+Every degree of freedom is a piecewise cubic Bezier curve over the frame number (the
+curve parameter ``t`` is the frame number itself). Between two knots ``t_i < t_{i+1}``
+the curve has four control values ``P_3i .. P_3i+3``; the knot values ``P_3i`` are the
+keyframe values (fixed) or, after subdivision, free values between keyframes.
+
+Hermite interpolation gives the inner control points from tangents at the knots:
+``P_3i+1 = Q_i + h_i m_i / 3`` and ``P_3i+2 = Q_i+1 - h_i m_i+1 / 3`` with ``h_i`` the
+knot spacing in frames. Eq. 10 is garbled in print; we read it (as METHOD.md does) as a
+centred difference: ``m_i = (Q_i+1 - Q_i-1) / (t_i+1 - t_i-1)`` at inner knots and the
+one-sided difference at the two ends. For a scalar curve "normalising" the tangent would
+reduce it to a sign, so the slope keeps its magnitude (Catmull-Rom on uneven knots).
+
+The curve is linear in its control values: ``q(frames) = B @ P`` with ``B`` a banded
+(frames, 3n+1) matrix of Bernstein weights. This is what makes evaluation vectorised and
+the optimiser's Jacobian sparse: a control value only touches the frames of the one or two
+segments it belongs to.
+
+Root orientation: the three rotation channels are the rotation vector of the pelvis
+relative to a chart centre ``R_c`` (the mean of the keyframe rotations):
+``R(t) = R_c exp([v(t)]_x)``. Interpolating ``v`` is smooth and free of Euler-angle jumps
+as long as the clip stays within the chart (rotations within 150 degrees of ``R_c``; a
+clip that turns further is split into several estimates, see
+:func:`check_rotation_chart`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from bodymodel.errors import InputError
+from bodymodel.skeleton import NQ, NV
+
+CHART_LIMIT_RAD = np.deg2rad(150.0)
+N_CHANNELS = NV
+"""Channels of a motion spline: root position (3, m), root rotation vector (3, rad),
+30 hinges (rad): the order of ``DOF_NAMES``."""
+
+
+def _readonly(a: np.ndarray, dtype: type = np.float64) -> np.ndarray:
+    a = np.array(a, dtype=dtype, copy=True)
+    a.setflags(write=False)
+    return a
+
+
+def hermite_tangents(knots: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """Tangents (slopes per frame) at the knots, eq. 10 as read in the module docstring.
+
+    Args:
+        knots: (n+1,) increasing frame numbers.
+        values: (n+1, D) key values.
+
+    Returns:
+        (n+1, D) slopes (value units per frame).
+    """
+    t = np.asarray(knots, dtype=np.float64)
+    q = np.asarray(values, dtype=np.float64)
+    m = np.empty_like(q)
+    if len(t) < 2:
+        raise InputError("a spline needs at least two knots")
+    m[0] = (q[1] - q[0]) / (t[1] - t[0])
+    m[-1] = (q[-1] - q[-2]) / (t[-1] - t[-2])
+    if len(t) > 2:
+        m[1:-1] = (q[2:] - q[:-2]) / (t[2:] - t[:-2])[:, None]
+    return m
+
+
+def bernstein(s: np.ndarray) -> np.ndarray:
+    """(F, 4) cubic Bernstein weights at curve parameters ``s`` (F,) in [0, 1]."""
+    s = np.asarray(s, dtype=np.float64)[:, None]
+    u = 1.0 - s
+    return np.hstack([u**3, 3 * s * u**2, 3 * s**2 * u, s**3])
+
+
+def de_casteljau(p: np.ndarray, s: float) -> tuple[np.ndarray, np.ndarray]:
+    """Split one cubic Bezier segment at parameter ``s`` in (0, 1).
+
+    Args:
+        p: (4, D) control values.
+        s: where to split.
+
+    Returns:
+        ``(left, right)``: (4, D) control values of the two halves; ``left[3] == right[0]``
+        is the curve's value at ``s``.
+    """
+    p = np.asarray(p, dtype=np.float64)
+    a = (1 - s) * p[:-1] + s * p[1:]
+    b = (1 - s) * a[:-1] + s * a[1:]
+    c = (1 - s) * b[:-1] + s * b[1:]
+    left = np.stack([p[0], a[0], b[0], c[0]])
+    right = np.stack([c[0], b[1], a[2], p[3]])
+    return left, right
+
+
+@dataclass(frozen=True)
+class BezierSpline:
+    """Piecewise cubic Bezier curves of D channels over the frame number.
+
+    Attributes:
+        knots: (n+1,) strictly increasing frame numbers.
+        control: (3n+1, D) control values; rows ``3i`` are the knot values.
+        key: (n+1,) bool, whether knot i carries a keyframe value (fixed by default).
+    """
+
+    knots: np.ndarray
+    control: np.ndarray = field(repr=False)
+    key: np.ndarray = field(repr=False)
+
+    def __post_init__(self) -> None:
+        t = np.asarray(self.knots, dtype=np.float64)
+        c = np.asarray(self.control, dtype=np.float64)
+        if t.ndim != 1 or len(t) < 2 or np.any(np.diff(t) <= 0):
+            raise InputError("spline knots must be at least two strictly increasing frames")
+        if c.ndim != 2 or c.shape[0] != 3 * (len(t) - 1) + 1:
+            raise InputError(
+                f"control values must have shape ({3 * (len(t) - 1) + 1}, D), got {c.shape}"
+            )
+        key = np.asarray(self.key, dtype=bool)
+        if key.shape != t.shape:
+            raise InputError("key flags must have one entry per knot")
+        object.__setattr__(self, "knots", _readonly(t))
+        object.__setattr__(self, "control", _readonly(c))
+        object.__setattr__(self, "key", _readonly(key, bool))
+
+    @classmethod
+    def hermite(cls, knots: np.ndarray, values: np.ndarray) -> BezierSpline:
+        """The Hermite spline through key values (every knot a keyframe).
+
+        Args:
+            knots: (n+1,) frame numbers.
+            values: (n+1, D) key values.
+        """
+        t = np.asarray(knots, dtype=np.float64)
+        q = np.asarray(values, dtype=np.float64)
+        if q.ndim == 1:
+            q = q[:, None]
+        m = hermite_tangents(t, q)
+        h = np.diff(t)[:, None]
+        n = len(t) - 1
+        c = np.empty((3 * n + 1, q.shape[1]))
+        c[0::3] = q
+        c[1::3] = q[:-1] + h * m[:-1] / 3.0
+        c[2::3] = q[1:] - h * m[1:] / 3.0
+        return cls(t, c, np.ones(len(t), bool))
+
+    @property
+    def n_segments(self) -> int:
+        return len(self.knots) - 1
+
+    @property
+    def n_channels(self) -> int:
+        return int(self.control.shape[1])
+
+    @property
+    def free_rows(self) -> np.ndarray:
+        """(3n+1,) bool: control rows an optimiser may move (inner points, non-key knots)."""
+        free = np.ones(len(self.control), bool)
+        free[0::3] = ~self.key
+        return free
+
+    def segment_of(self, frames: np.ndarray) -> np.ndarray:
+        """(F,) segment index of each frame (the last knot belongs to the last segment)."""
+        f = np.asarray(frames, dtype=np.float64)
+        if f.size and (f.min() < self.knots[0] - 1e-9 or f.max() > self.knots[-1] + 1e-9):
+            raise InputError(
+                f"frames {f.min():g}..{f.max():g} lie outside the spline's "
+                f"{self.knots[0]:g}..{self.knots[-1]:g}"
+            )
+        return np.clip(np.searchsorted(self.knots, f, side="right") - 1, 0, self.n_segments - 1)
+
+    def basis(self, frames: np.ndarray) -> np.ndarray:
+        """(F, 3n+1) Bernstein weights so that ``values = basis @ control``."""
+        f = np.asarray(frames, dtype=np.float64)
+        seg = self.segment_of(f)
+        s = (f - self.knots[seg]) / (self.knots[seg + 1] - self.knots[seg])
+        out = np.zeros((len(f), len(self.control)))
+        cols = 3 * seg[:, None] + np.arange(4)
+        np.put_along_axis(out, cols, bernstein(s), axis=1)
+        return out
+
+    def evaluate(self, frames: np.ndarray) -> np.ndarray:
+        """(F, D) curve values at frame numbers (F,)."""
+        return self.basis(frames) @ self.control
+
+    def with_control(self, control: np.ndarray) -> BezierSpline:
+        """The same knots with other control values."""
+        return BezierSpline(self.knots, control, self.key)
+
+    def subdivide(self, frames: np.ndarray) -> BezierSpline:
+        """Add knots at frame numbers by de Casteljau subdivision (the curve is unchanged).
+
+        New knots are not keyframes: their values become free for the optimiser.
+        Frames that already are knots, or lie outside the spline, are ignored.
+        """
+        knots = list(self.knots)
+        ctrl = [self.control[3 * i : 3 * i + 4] for i in range(self.n_segments)]
+        key = list(self.key)
+        for f in sorted(float(x) for x in np.atleast_1d(frames)):
+            if not knots[0] < f < knots[-1] or np.min(np.abs(np.array(knots) - f)) < 1e-9:
+                continue
+            i = int(np.searchsorted(knots, f)) - 1
+            s = (f - knots[i]) / (knots[i + 1] - knots[i])
+            left, right = de_casteljau(ctrl[i], s)
+            ctrl[i : i + 1] = [left, right]
+            knots.insert(i + 1, f)
+            key.insert(i + 1, False)
+        c = np.vstack([ctrl[0]] + [seg[1:] for seg in ctrl[1:]])
+        return BezierSpline(np.array(knots), c, np.array(key))
+
+    def subdivide_every(self, step: float) -> BezierSpline:
+        """Subdivide so that no segment is longer than ``step`` frames (evenly inside each)."""
+        new = []
+        for a, b in zip(self.knots[:-1], self.knots[1:]):
+            k = int(np.ceil((b - a) / step - 1e-9))
+            new.extend(a + (b - a) * np.arange(1, k) / k)
+        return self.subdivide(np.array(new))
+
+    def frames_of_rows(self, rows: np.ndarray) -> list[tuple[float, float]]:
+        """Frame interval (first, last knot) each control row influences."""
+        out = []
+        for r in np.asarray(rows):
+            seg = int(r) // 3
+            if r % 3 == 0:  # a knot value touches the segments on both sides
+                lo = self.knots[max(seg - 1, 0)]
+                hi = self.knots[min(seg + 1, self.n_segments)]
+            else:
+                lo, hi = self.knots[seg], self.knots[seg + 1]
+            out.append((float(lo), float(hi)))
+        return out
+
+
+def check_rotation_chart(rotvecs: np.ndarray) -> None:
+    """Raise when root rotations leave the rotation-vector chart (150 deg from its centre)."""
+    norms = np.linalg.norm(np.asarray(rotvecs), axis=-1)
+    if norms.size and norms.max() > CHART_LIMIT_RAD:
+        raise InputError(
+            f"the root turns {np.degrees(norms.max()):.0f} degrees from the mean keyframe "
+            "orientation (at most 150 are supported): split the clip into shorter estimates"
+        )
+
+
+@dataclass(frozen=True)
+class MotionSpline:
+    """A whole-body motion as one 36-channel Bezier spline plus the root rotation chart.
+
+    Channels follow ``DOF_NAMES``: root position (m), root rotation vector relative to
+    ``chart`` (rad), 30 hinge angles (rad), so channel i is dof i of the model.
+
+    Attributes:
+        spline: the (3n+1, 36) Bezier spline over frame numbers.
+        chart: (4,) unit quaternion w x y z, the centre ``R_c`` of the rotation chart.
+    """
+
+    spline: BezierSpline
+    chart: np.ndarray = field(repr=False)
+
+    def __post_init__(self) -> None:
+        if self.spline.n_channels != N_CHANNELS:
+            raise InputError(f"a motion spline needs {N_CHANNELS} channels")
+        object.__setattr__(
+            self, "chart", _readonly(np.asarray(self.chart) / np.linalg.norm(self.chart))
+        )
+
+    @classmethod
+    def from_keyframes(cls, frames: np.ndarray, qpos: np.ndarray) -> MotionSpline:
+        """The Hermite spline through keyframe poses.
+
+        Args:
+            frames: (K,) increasing keyframe numbers (K >= 2).
+            qpos: (K, 37) keyframe poses.
+        """
+        qpos = np.asarray(qpos, dtype=np.float64)
+        if len(frames) < 2:
+            raise InputError(
+                "an estimate needs at least two keyframes (the first and the last frame)"
+            )
+        rots = Rotation.from_quat(qpos[:, 3:7], scalar_first=True)
+        centre = rots.mean()
+        rv = (centre.inv() * rots).as_rotvec()
+        check_rotation_chart(rv)
+        values = np.hstack([qpos[:, 0:3], rv, qpos[:, 7:]])
+        return cls(BezierSpline.hermite(frames, values), centre.as_quat(scalar_first=True))
+
+    def values_to_qpos(self, values: np.ndarray) -> np.ndarray:
+        """(F, 37) qpos from (F, 36) channel values."""
+        v = np.atleast_2d(values)
+        q = np.empty((len(v), NQ))
+        q[:, 0:3] = v[:, 0:3]
+        rot = Rotation.from_quat(self.chart, scalar_first=True) * Rotation.from_rotvec(v[:, 3:6])
+        q[:, 3:7] = rot.as_quat(scalar_first=True)
+        # one sign for the whole clip, so that quaternion differences take the short way
+        q[:, 3:7] *= np.where(q[:, 3:4] < 0, -1.0, 1.0)
+        q[:, 7:] = v[:, 6:]
+        return q
+
+    def qpos_to_values(self, qpos: np.ndarray) -> np.ndarray:
+        """(F, 36) channel values of poses (F, 37) (the inverse of :meth:`values_to_qpos`)."""
+        q = np.atleast_2d(qpos)
+        chart = Rotation.from_quat(self.chart, scalar_first=True)
+        rv = (chart.inv() * Rotation.from_quat(q[:, 3:7], scalar_first=True)).as_rotvec()
+        return np.hstack([q[:, 0:3], rv, q[:, 7:]])
+
+    def qpos(self, frames: np.ndarray) -> np.ndarray:
+        """(F, 37) poses at frame numbers (F,)."""
+        return self.values_to_qpos(self.spline.evaluate(frames))
+
+    def with_spline(self, spline: BezierSpline) -> MotionSpline:
+        return MotionSpline(spline, self.chart)
+
+    def subdivide_every(self, step: float) -> MotionSpline:
+        return self.with_spline(self.spline.subdivide_every(step))

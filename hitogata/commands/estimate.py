@@ -1,0 +1,119 @@
+"""``hitogata estimate``: motion of every frame from a video, keyframes and the camera."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from bodymodel.errors import InputError
+from hitogata.cli import add_command
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    from estimation.optimizer import EstimateSettings
+
+    d = EstimateSettings()
+    p = add_command(
+        sub,
+        "estimate",
+        "estimate the motion of every frame between the first and the last keyframe: "
+        "Hermite splines through the keyframes, then (luminance, patent) joint torques plus "
+        "luminance differences minimised level by level",
+        "hitogata estimate synth_walk/video.mp4 --keyframes synth_walk/keyframes.json "
+        "--camera synth_walk/camera.json --out est.npz --method patent --report report.json",
+        run,
+    )
+    p.add_argument("video", help="the video (anything ffmpeg reads)")
+    p.add_argument("--keyframes", required=True, help="keyframe pose file (JSON)")
+    p.add_argument("--camera", required=True, help="camera file (JSON) of the video")
+    p.add_argument("--out", required=True, help="output motion (.npz)")
+    p.add_argument("--method", choices=("spline", "luminance", "patent"), default=d.method,
+                   help="spline: the initial estimate alone; luminance: alpha = 0; patent: "
+                   f"torque plus luminance (default {d.method})")  # fmt: skip
+    p.add_argument("--luminance", choices=("region", "pixel"), default=d.luminance,
+                   help=f"eq. 14 form: region sums or per pixel (default {d.luminance})")  # fmt: skip
+    p.add_argument("--reference", choices=("keyframe", "previous", "both"), default=d.reference,
+                   help=f"per-pixel reference frame (default {d.reference})")  # fmt: skip
+    p.add_argument("--optimizer", choices=("lm", "scipy", "nlopt"), default=d.optimizer,
+                   help="lm: Levenberg-Marquardt on the sparse normal equations; scipy: "
+                   "least_squares (trf, lsmr); nlopt: BOBYQA (default %(default)s)")  # fmt: skip
+    p.add_argument("--fixed-base", action="store_true", help="the patent's fixed base for torques")
+    p.add_argument(
+        "--alpha", type=float, default=d.alpha, help=f"torque weight (default {d.alpha})"
+    )
+    p.add_argument(
+        "--beta", type=float, default=d.beta, help=f"luminance weight (default {d.beta})"
+    )
+    p.add_argument("--prior", type=float, default=d.prior,
+                   help=f"sensitivity-weighted pull towards the spline (default {d.prior})")  # fmt: skip
+    p.add_argument("--iterations", type=int, default=d.max_iter,
+                   help=f"iterations per link (default {d.max_iter})")  # fmt: skip
+    p.add_argument(
+        "--passes", type=int, default=d.passes, help=f"sweeps over the levels (default {d.passes})"
+    )
+    p.add_argument("--free-keys", action="store_true",
+                   help="let keyframe values move (for hand-set keyframes a few degrees off)")  # fmt: skip
+    p.add_argument("--scale", type=float, default=1.0,
+                   help="downscale the video (and camera) by this factor first (default 1)")  # fmt: skip
+    p.add_argument("--seed", type=int, default=0, help="seed (runs repeat exactly; default 0)")
+    p.add_argument(
+        "--report", help="write a JSON report: per level and link, cost before and after"
+    )
+    p.add_argument("--force", action="store_true", help="overwrite existing outputs")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+
+
+def run(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from bodymodel.body import get_body
+    from bodymodel.camera import Camera
+    from bodymodel.fileio import check_output_path, save_npz, write_text
+    from bodymodel.motion import Motion
+    from bodymodel.motion_files import body_arrays
+    from bodymodel.poses import load_poses
+    from bodymodel.skeleton import HINGE_NAMES, QPOS_NAMES
+    from estimation.keyframes import local_frames, validate_keyframes
+    from estimation.optimizer import EstimateSettings, estimate_motion
+    from estimation.video import VideoReader
+    from hitogata.cli_util import refuse_overwrite
+
+    out = check_output_path(args.out, (".npz",))
+    refuse_overwrite(out, args.force)
+    report = None
+    if args.report:
+        report = check_output_path(args.report, (".json",))
+        refuse_overwrite(report, args.force)
+    settings = EstimateSettings(method=args.method, luminance=args.luminance, reference=args.reference,
+                                optimizer=args.optimizer, fixed_base=args.fixed_base, alpha=args.alpha,
+                                beta=args.beta, prior=args.prior, max_iter=args.iterations,
+                                passes=args.passes, free_keys=args.free_keys, seed=args.seed)  # fmt: skip
+    camera = Camera.load(args.camera)
+    poses = load_poses(args.keyframes)
+    with VideoReader(args.video, scale=args.scale) as video:
+        if args.scale != 1.0:
+            camera = camera.scaled(args.scale)
+        if video.size != camera.size:
+            raise InputError(
+                f"the camera is {camera.width}x{camera.height} but the video is "
+                f"{video.size[0]}x{video.size[1]}"
+            )
+        rng = validate_keyframes(poses, video.n_frames, video.fps)
+        if not rng.whole_video and not args.quiet:
+            print(f"note: estimating frames {rng.start}..{rng.stop - 1} (first to last keyframe) "
+                  f"of {rng.n_video}")  # fmt: skip
+        frames = video.read(rng.start, rng.stop)
+        fps = video.fps
+    body = get_body()
+    res = estimate_motion(body, camera, frames, local_frames(poses, rng), poses.qpos, fps, settings,
+                          progress=not args.quiet)  # fmt: skip
+    motion = Motion.from_qpos(res.qpos, fps, body.params)
+    save_npz(out, qpos=motion.qpos, fps=np.float64(fps), joint_names=np.array(HINGE_NAMES),
+             qpos_names=np.array(QPOS_NAMES), format=np.str_("hitogata-motion"), version=np.int64(1),
+             start_frame=np.int64(rng.start), key_frames=np.asarray(poses.frames, np.int64),
+             method=np.str_(args.method), **body_arrays(body.params))  # fmt: skip
+    if report is not None:
+        write_text(report, json.dumps(res.report(), indent=1) + "\n")
+    print(f"wrote {out}: {motion.n_frames} frames by {args.method} in {res.seconds:.1f} s "
+          f"({res.seconds / motion.n_frames:.2f} s per frame)")  # fmt: skip
+    return 0

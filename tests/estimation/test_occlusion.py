@@ -1,0 +1,93 @@
+"""Surface samples, the z-test and visible fractions against MuJoCo renders."""
+
+from __future__ import annotations
+
+import os
+
+import mujoco
+import numpy as np
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+from bodymodel.body import get_body
+from bodymodel.camera import Camera
+from bodymodel.kinematics import link_poses
+from bodymodel.render import BodyRenderer
+from bodymodel.skeleton import LINK_NAMES
+from estimation.occlusion import (
+    DepthCache,
+    descendants,
+    sample_pixels,
+    surface_samples,
+    visible_fractions,
+    world_samples,
+)
+from estimation.optimizer import _axis_rotations
+
+
+def test_samples_lie_on_the_cylinders() -> None:
+    body = get_body()
+    samples = surface_samples(body)
+    m = body.model
+    g = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "thigh_l")
+    s = samples[LINK_NAMES.index("thigh_l")]
+    r = np.hypot(s.points[:, 0], s.points[:, 1])
+    assert np.allclose(r, m.geom_size[g, 0])
+    assert np.allclose(np.linalg.norm(s.normals, axis=1), 1.0)
+    assert s.points[:, 2].max() <= 0 and s.points[:, 2].min() >= -2 * m.geom_size[g, 1] - 1e-9
+
+
+def test_hinge_rotation_order_matches_mujoco() -> None:
+    body = get_body()
+    q = body.standing_qpos()
+    rng = np.random.default_rng(1)
+    q[7:] = rng.uniform(-0.6, 0.6, 30)
+    _, rot = link_poses(body, q)
+    i = LINK_NAMES.index("shank_r")
+    parent = LINK_NAMES.index("thigh_r")
+    ours = rot[0, parent] @ _axis_rotations(q[None, 7 + 27 : 7 + 30])[0]
+    assert np.allclose(ours, rot[0, i], atol=1e-12)
+
+
+def test_bilinear_sampling() -> None:
+    img = np.arange(12, dtype=np.float32).reshape(1, 3, 4)
+    uv = np.array([[[1.5, 1.0], [0.0, 0.0], [3.0, 2.0], [9.0, -3.0]]])
+    assert np.allclose(sample_pixels(img, uv), [[5.5, 0.0, 11.0, 3.0]], atol=1e-4)
+
+
+def test_visible_fraction_drops_behind_another_link() -> None:
+    body = get_body()
+    # a side view of the right side: the left arm is behind the torso, the right one in front
+    cam = Camera.orbit(-90, 5, 3.0, (0, 0, 1.0), 96, 72)
+    q = body.standing_qpos()[None]
+    with BodyRenderer(body, cam, fast=True) as r:
+        depth, mask = r.depth_and_mask(q[0])
+    vis = visible_fractions(body, cam, q, depth[None], mask[None])[0]
+    assert vis[LINK_NAMES.index("upper_arm_r")] > 0.7
+    assert vis[LINK_NAMES.index("upper_arm_l")] < 0.3
+    # projected samples of a well visible link land on its own pixels
+    samples = surface_samples(body)
+    pos, rot = link_poses(body, q)
+    i = LINK_NAMES.index("torso")
+    pts, _ = world_samples(rot[:, i], pos[:, i], samples[i])
+    uv, _ = cam.project(pts)
+    u, v = np.rint(uv[0, :, 0]).astype(int), np.rint(uv[0, :, 1]).astype(int)
+    facing = samples[i].normals[:, 1] < -0.5  # towards a camera on the -y side
+    assert (mask[v[facing], u[facing]] == i).mean() > 0.8
+
+
+def test_cache_renders_only_frames_that_moved() -> None:
+    body = get_body()
+    cam = Camera.orbit(30, 5, 3.0, (0, 0, 1.0), 64, 48)
+    q = np.tile(body.standing_qpos(), (4, 1))
+    with BodyRenderer(body, cam, fast=True) as r:
+        cache = DepthCache(r, body)
+        assert list(cache.update(q)) == [0, 1, 2, 3]
+        q2 = q.copy()
+        q2[2, 7 + 3 * 7 + 1] = -0.8  # hip_l flexion in frame 2
+        q2[1, 7 + 3 * 7 + 1] = 1e-4  # far below a pixel
+        assert list(cache.update(q2)) == [2]
+    assert descendants(LINK_NAMES.index("thigh_l")) == [
+        LINK_NAMES.index("thigh_l"),
+        LINK_NAMES.index("shank_l"),
+    ]

@@ -1,0 +1,109 @@
+"""The hierarchical optimiser on a tiny synthetic video (96x72, 20 frames)."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+from bodymodel.body import get_body
+from bodymodel.camera import Camera
+from bodymodel.errors import InputError
+from bodymodel.poses import load_poses
+from bodymodel.render import BodyRenderer
+from estimation.optimizer import (
+    EstimateSettings,
+    LinkProblem,
+    VideoTerms,
+    estimate_motion,
+)
+from estimation.splines import MotionSpline
+from estimation.synth import synthesise, synthetic_walk
+from estimation.video import VideoReader
+
+FAST = dict(max_iter=3, max_samples=120)
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory: pytest.TempPathFactory) -> dict:
+    out = tmp_path_factory.mktemp("tiny")
+    motion = synthetic_walk(20)
+    cam = Camera.orbit(35, 10, 3.2, (0.3, 0, 0.9), 96, 72)
+    synthesise(motion, out, every=8, noise_deg=2.0, camera=cam)
+    with VideoReader(Path(out) / "video.mp4") as v:
+        frames = v.read()
+    return {"frames": frames, "camera": cam, "poses": load_poses(Path(out) / "keyframes.json"),
+            "truth": np.asarray(motion.qpos), "fps": 30.0}  # fmt: skip
+
+
+def _run(tiny: dict, **kw: object):
+    s = EstimateSettings(**{**FAST, **kw})
+    p = tiny["poses"]
+    return estimate_motion(
+        get_body(), tiny["camera"], tiny["frames"], p.frames, p.qpos, tiny["fps"], s
+    )
+
+
+def test_never_worse_and_keys_stay_exact(tiny: dict) -> None:
+    res = _run(tiny, method="patent")
+    assert len(res.links) == 11
+    for r in res.links:
+        assert r.cost_after <= r.cost_before
+    p = tiny["poses"]
+    assert np.array_equal(res.qpos[p.frames, 7:], p.qpos[:, 7:])
+    assert np.array_equal(res.qpos[p.frames, :3], p.qpos[:, :3])
+    assert np.allclose(
+        np.abs(np.einsum("ij,ij->i", res.qpos[p.frames, 3:7], p.qpos[:, 3:7])), 1, atol=1e-12
+    )
+    # it moved something between the keys
+    assert np.abs(res.qpos - res.spline_qpos).max() > 1e-4
+
+
+def test_seed_repeats_exactly(tiny: dict) -> None:
+    a = _run(tiny, method="luminance", seed=3)
+    b = _run(tiny, method="luminance", seed=3)
+    assert np.array_equal(a.qpos, b.qpos)
+
+
+def test_spline_method_is_the_hermite_spline(tiny: dict) -> None:
+    res = _run(tiny, method="spline")
+    p = tiny["poses"]
+    ms = MotionSpline.from_keyframes(p.frames, p.qpos).subdivide_every(5)
+    assert np.allclose(res.qpos, ms.qpos(np.arange(20)))
+    assert res.links == []
+
+
+@pytest.mark.parametrize("kw", [dict(optimizer="nlopt", max_iter=1), dict(optimizer="scipy"),
+                                dict(luminance="region", fixed_base=True), dict(reference="both")])  # fmt: skip
+def test_backends_and_forms_do_not_make_it_worse(tiny: dict, kw: dict) -> None:
+    res = _run(tiny, method="patent", **kw)
+    assert all(r.cost_after <= r.cost_before for r in res.links)
+    assert res.report()["levels"]["0"][0]["link"] == "pelvis"
+
+
+def test_jacobian_matches_finite_differences(tiny: dict) -> None:
+    body = get_body()
+    p = tiny["poses"]
+    s = EstimateSettings(**FAST)
+    ms = MotionSpline.from_keyframes(p.frames, p.qpos).subdivide_every(s.knot_step)
+    with BodyRenderer(body, tiny["camera"], fast=True) as r:
+        terms = VideoTerms(body, tiny["camera"], tiny["frames"], s, r)
+        terms.cache.update(ms.qpos(np.arange(20)))
+        for link in (0, 7):
+            prob = LinkProblem(terms, s, ms, ms, link, p.frames, 30.0)
+            jac = prob.jacobian(prob.x0).toarray()
+            rng = np.random.default_rng(0)
+            d = rng.normal(size=len(prob.x0)) * 1e-5
+            fd = (prob.residuals(prob.x0 + d) - prob.residuals(prob.x0 - d)) / 2
+            assert np.linalg.norm(jac @ d - fd) < 0.05 * np.linalg.norm(fd)
+
+
+def test_settings_are_checked() -> None:
+    with pytest.raises(InputError, match="method"):
+        EstimateSettings(method="magic")
+    with pytest.raises(InputError, match="alpha"):
+        EstimateSettings(alpha=-1)

@@ -1,0 +1,91 @@
+"""Bezier/Hermite splines: key values, eq. 10 tangents, subdivision, locality, rotations."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from bodymodel.errors import InputError
+from estimation.splines import BezierSpline, MotionSpline, de_casteljau, hermite_tangents
+
+KNOTS = np.array([0.0, 10.0, 25.0, 40.0])
+VALUES = np.array([[0.0, 1.0], [2.0, -1.0], [1.0, 0.5], [3.0, 0.0]])
+
+
+def test_hermite_passes_through_keys_exactly() -> None:
+    s = BezierSpline.hermite(KNOTS, VALUES)
+    assert np.array_equal(s.evaluate(KNOTS), VALUES)
+
+
+def test_tangents_are_centred_differences_eq10() -> None:
+    s = BezierSpline.hermite(KNOTS, VALUES)
+    m = hermite_tangents(KNOTS, VALUES)
+    assert np.allclose(m[1], (VALUES[2] - VALUES[0]) / (KNOTS[2] - KNOTS[0]))
+    assert np.allclose(m[0], (VALUES[1] - VALUES[0]) / (KNOTS[1] - KNOTS[0]))
+    # the curve's slope at every knot (from either side) is the tangent: C1 continuity
+    h = 1e-6
+    for i, t in enumerate(KNOTS):
+        lo, hi = max(t - h, KNOTS[0]), min(t + h, KNOTS[-1])
+        slope = (s.evaluate([hi]) - s.evaluate([lo])) / (hi - lo)
+        assert np.allclose(slope[0], m[i], atol=1e-5)
+
+
+def test_basis_is_a_partition_of_unity_and_local() -> None:
+    s = BezierSpline.hermite(KNOTS, VALUES).subdivide_every(5)
+    frames = np.arange(41)
+    b = s.basis(frames)
+    assert np.allclose(b.sum(1), 1.0)
+    assert (b >= -1e-15).all()
+    # an inner control point of segment i touches only the frames of segment i
+    i = 3
+    touched = frames[b[:, 3 * i + 1] != 0]
+    assert touched.min() > s.knots[i] and touched.max() < s.knots[i + 1]
+
+
+def test_de_casteljau_split_keeps_the_curve() -> None:
+    s = BezierSpline.hermite(KNOTS, VALUES)
+    fine = s.subdivide([3.0, 17.5, 30.0])
+    t = np.linspace(0, 40, 401)
+    assert np.allclose(fine.evaluate(t), s.evaluate(t), atol=1e-12)
+    assert fine.n_segments == 6
+    assert list(fine.key) == [True, False, True, False, True, False, True]
+    left, right = de_casteljau(s.control[0:4], 0.5)
+    assert np.allclose(left[3], right[0])
+
+
+def test_free_rows_exclude_key_values() -> None:
+    s = BezierSpline.hermite(KNOTS, VALUES).subdivide_every(5)
+    free = s.free_rows
+    assert not free[0::3][s.key].any()
+    assert free[0::3][~s.key].all()
+    assert free[1::3].all() and free[2::3].all()
+
+
+def test_root_orientation_interpolates_on_rotations_without_euler_jumps() -> None:
+    frames = np.array([0, 10, 20])
+    q = np.zeros((3, 37))
+    yaw = np.array([170.0, -178.0, -165.0])  # crosses +-180 degrees
+    q[:, 3:7] = Rotation.from_euler("z", yaw[:, None], degrees=True).as_quat(scalar_first=True)
+    ms = MotionSpline.from_keyframes(frames, q)
+    out = ms.qpos(np.arange(21))
+    assert np.allclose(np.abs(np.einsum("ij,ij->i", out[frames, 3:7], q[:, 3:7])), 1.0, atol=1e-12)
+    r = Rotation.from_quat(out[:, 3:7], scalar_first=True)
+    step = np.degrees((r[1:] * r[:-1].inv()).magnitude())
+    assert step.max() < 3.0  # 35 degrees over 20 frames, never the long way round
+
+
+def test_rotation_chart_limit_is_an_input_error() -> None:
+    q = np.zeros((3, 37))
+    q[:, 3:7] = Rotation.from_euler("z", [[0], [120], [240]], degrees=True).as_quat(
+        scalar_first=True
+    )
+    with pytest.raises(InputError, match="150"):
+        MotionSpline.from_keyframes(np.array([0, 10, 20]), q)
+
+
+def test_needs_two_keyframes() -> None:
+    with pytest.raises(InputError, match="two keyframes"):
+        MotionSpline.from_keyframes(
+            np.array([0]), np.zeros((1, 37)) + np.r_[0, 0, 0, 1, np.zeros(33)]
+        )

@@ -1,0 +1,61 @@
+"""Synthetic test videos: files, truth, keyframe noise, a texture that shows twists."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+from bodymodel.camera import Camera
+from bodymodel.motion_files import load_motion_npz
+from bodymodel.poses import load_poses
+from estimation.synth import (
+    keyframe_numbers,
+    link_texture,
+    noisy_keyframes,
+    synthesise,
+    synthetic_walk,
+)
+from estimation.video import VideoReader
+
+
+def test_texture_is_not_rotationally_symmetric() -> None:
+    tex = link_texture("thigh_l", 16).reshape(6, 16, 16, 3).astype(float)
+    means = tex.mean(axis=(1, 2, 3))
+    # the four side faces (+-x, +-y) differ, so a quarter turn changes the image
+    assert np.ptp(means[:4]) > 50
+
+
+def test_keyframe_numbers_and_noise() -> None:
+    assert list(keyframe_numbers(31, 15)) == [0, 15, 30]
+    assert list(keyframe_numbers(33, 15)) == [0, 15, 30, 32]
+    m = synthetic_walk(400)
+    frames = np.arange(0, 400, 2)
+    p = noisy_keyframes(m, frames, 3.0, seed=1)
+    d = np.degrees(p.qpos[:, 7:] - np.asarray(m.qpos)[frames, 7:])
+    assert abs(d.std() - 3.0) < 0.1
+    assert np.array_equal(p.qpos[:, :3], np.asarray(m.qpos)[frames, :3])
+
+
+def test_synthesise_writes_video_camera_keyframes_truth(tmp_path: Path) -> None:
+    m = synthetic_walk(12)
+    cam = Camera.orbit(40, 10, 3.0, (0.2, 0, 0.9), 96, 72)
+    res = synthesise(m, tmp_path, every=5, noise_deg=0.0, camera=cam)
+    with VideoReader(res.video) as v:
+        assert (v.n_frames, v.size, v.fps) == (12, (96, 72), 30.0)
+        a, b = v.frame(0), v.frame(11)
+        assert np.abs(a - b).mean() > 0.002  # the body moved
+    assert Camera.load(res.camera).size == (96, 72)
+    poses = load_poses(res.keyframes)
+    assert list(poses.frames) == [0, 5, 10, 11]
+    assert np.allclose(poses.qpos[:, 7:], np.asarray(m.qpos)[[0, 5, 10, 11], 7:])
+    truth = load_motion_npz(res.truth)
+    assert np.allclose(truth.qpos, m.qpos)
+    with np.load(res.truth) as z:
+        vis = z["visibility"]
+    assert vis.shape == (12, 11) and ((vis >= 0) & (vis <= 1)).all()
+    assert json.loads(res.keyframes.read_text())["format"] == "hitogata-poses"

@@ -1,0 +1,125 @@
+"""``hitogata synth | estimate | evaluate`` end to end, and their one-line errors."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import pytest
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+from bodymodel.camera import Camera
+from bodymodel.motion_files import save_motion
+from estimation.synth import synthetic_walk
+from hitogata.cli import main
+
+
+@pytest.fixture(scope="module")
+def synth_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    root = tmp_path_factory.mktemp("cli")
+    save_motion(root / "walk.npz", synthetic_walk(16))
+    Camera.orbit(35, 10, 3.2, (0.3, 0, 0.9), 96, 72).save(root / "cam.json")
+    out = root / "synth"
+    code = main(["synth", str(root / "walk.npz"), "--out", str(out), "--every", "5",
+                 "--noise-deg", "1", "--camera", str(root / "cam.json")])  # fmt: skip
+    assert code == 0
+    return out
+
+
+def _estimate(d: Path, out: Path, *extra: str) -> int:
+    return main(["estimate", str(d / "video.mp4"), "--keyframes", str(d / "keyframes.json"),
+                 "--camera", str(d / "camera.json"), "--out", str(out), "--quiet", *extra])  # fmt: skip
+
+
+def test_pipeline(synth_dir: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert {p.name for p in synth_dir.iterdir()} >= {
+        "video.mp4",
+        "camera.json",
+        "keyframes.json",
+        "truth.npz",
+    }
+    est = tmp_path / "est.npz"
+    report = tmp_path / "r.json"
+    assert (
+        _estimate(
+            synth_dir, est, "--method", "patent", "--iterations", "2", "--report", str(report)
+        )
+        == 0
+    )
+    rep = json.loads(report.read_text())
+    links = [r for level in rep["levels"].values() for r in level]
+    assert len(links) == 11 and all(r["cost_after"] <= r["cost_before"] for r in links)
+    assert {"cost_before", "cost_after", "evaluations", "seconds"} <= set(links[0])
+    capsys.readouterr()
+    assert main(["evaluate", str(est), str(synth_dir / "truth.npz"), "--json"]) == 0
+    metrics = json.loads(capsys.readouterr().out)
+    assert metrics["frames"] == 12 and 0 <= metrics["hinge_deg"] < 10
+    # an existing output is refused without --force
+    assert _estimate(synth_dir, est, "--method", "spline") == 2
+    assert _estimate(synth_dir, est, "--method", "spline", "--force") == 0
+
+
+def _keyframes(d: Path, tmp: Path, edit) -> Path:
+    doc = json.loads((d / "keyframes.json").read_text())
+    edit(doc)
+    p = tmp / "k.json"
+    p.write_text(json.dumps(doc).replace("NaN", "NaN"))
+    return p
+
+
+@pytest.mark.parametrize(
+    ("case", "message"),
+    [
+        ("video", "cannot read video"),
+        ("beyond", "beyond the last frame"),
+        ("one", "at least two"),
+        ("camera", "camera is 64x48 but the video is 96x72"),
+        ("hinge", "unknown hinge 'elbow_x_y'"),
+        ("nan", "not finite"),
+    ],
+)
+def test_bad_input_one_line_exit_2(synth_dir: Path, tmp_path: Path, case: str, message: str,
+                                   capsys: pytest.CaptureFixture[str]) -> None:  # fmt: skip
+    video = synth_dir / "video.mp4"
+    keys = synth_dir / "keyframes.json"
+    cam = synth_dir / "camera.json"
+    if case == "video":
+        video = tmp_path / "broken.mp4"
+        video.write_bytes(b"\x00" * 100)
+    elif case == "beyond":
+        keys = _keyframes(synth_dir, tmp_path, lambda d: d["poses"][-1].update(frame=99))
+    elif case == "one":
+        keys = _keyframes(synth_dir, tmp_path, lambda d: d.update(poses=d["poses"][:1]))
+    elif case == "camera":
+        cam = tmp_path / "c.json"
+        Camera.orbit(35, 10, 3.2, (0.3, 0, 0.9), 64, 48).save(cam)
+    elif case == "hinge":
+        keys = _keyframes(
+            synth_dir, tmp_path, lambda d: d["poses"][1]["joints_deg"].update(elbow_x_y=3.0)
+        )
+    elif case == "nan":
+        keys = _keyframes(
+            synth_dir, tmp_path, lambda d: d["poses"][1]["joints_deg"].update(knee_l_y=float("nan"))
+        )
+    capsys.readouterr()
+    code = main(["estimate", str(video), "--keyframes", str(keys), "--camera", str(cam),
+                 "--out", str(tmp_path / "e.npz"), "--quiet"])  # fmt: skip
+    err = capsys.readouterr().err.strip()
+    assert code == 2
+    assert len(err.splitlines()) == 1 and message in err
+
+
+def test_help_has_examples(capsys: pytest.CaptureFixture[str]) -> None:
+    for verb in ("synth", "estimate", "evaluate"):
+        with pytest.raises(SystemExit) as e:
+            main([verb, "--help"])
+        assert e.value.code == 0
+        assert f"example:\n  hitogata {verb}" in capsys.readouterr().out
+
+
+def test_synth_and_evaluate_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["synth", str(tmp_path / "missing.npz"), "--out", str(tmp_path / "o")]) == 2
+    assert main(["evaluate", str(tmp_path / "a.npz"), str(tmp_path / "b.npz")]) == 2
+    assert "file not found" in capsys.readouterr().err
