@@ -41,8 +41,9 @@ Backends: ``lm`` (default): Levenberg-Marquardt on the normal equations ``J^T J`
 in the channel values (:meth:`LinkProblem.jacobian`: the Bezier locality makes one probe
 per channel enough for the image terms and three for the torques). ``scipy``:
 :func:`scipy.optimize.least_squares`, trust-region reflective (``trf``) with the same
-sparse Jacobian and LSMR steps (measured 3-5 times slower here: LSMR iterates over the
-100k residual rows). ``nlopt``: BOBYQA (derivative-free) on the sum of squares. Either
+sparse Jacobian and LSMR steps (slower here: LSMR iterates over the ~100k residual
+rows; one pelvis solve of 10 iterations on 60 frames took 19.7 s against 12.7 s for
+``lm`` when both used the same finite-difference Jacobian). ``nlopt``: BOBYQA (derivative-free) on the sum of squares. Either
 way a link's result is kept only if its objective is not above its start, so the
 optimiser never makes it worse.
 
@@ -70,8 +71,9 @@ from bodymodel.camera import Camera
 from bodymodel.dynamics import LINK_DOFS
 from bodymodel.errors import InputError
 from bodymodel.kinematics import link_poses
+from bodymodel.ranges import joint_range_deg
 from bodymodel.render import BodyRenderer
-from bodymodel.skeleton import LINK_NAMES, LINKS, links_at_level
+from bodymodel.skeleton import DOF_NAMES, LINK_NAMES, LINKS, links_at_level
 from estimation import costs
 from estimation.occlusion import (
     DepthCache,
@@ -111,6 +113,8 @@ class EstimateSettings:
             silhouette, in the units where the luminance term starts at ``beta``).
         prior: strength of the sensitivity-weighted prior towards the spline.
         depth_prior: weight of the root depth prior (cost of a 2 cm mean depth drift).
+        narrow_range_deg: hinges whose anatomical range is at most this wide (knee and
+            elbow sideways tilt) get the full prior whatever the image says.
         knot_step: largest knot spacing after subdivision (frames).
         max_iter: iterations (function evaluations) per link solve.
         passes: sweeps over all levels.
@@ -145,6 +149,7 @@ class EstimateSettings:
     silhouette: float = 0.5
     prior: float = 0.5
     depth_prior: float = 1.0
+    narrow_range_deg: float = 40.0
     knot_step: int = 5
     max_iter: int = 10
     passes: int = 1
@@ -750,6 +755,10 @@ class LinkProblem:
         v0 = self._values(self.x0)
         lum0 = self._lum_residuals(self._quantities(v0))
         kinds = ["position" if (self.link == 0 and c < 3) else "angle" for c in range(nch)]
+        spans = np.array(
+            [np.ptp(joint_range_deg(DOF_NAMES[d])) if d >= 6 else 360.0 for d in self.ch]
+        )
+        self.narrow = (spans <= self.s.narrow_range_deg).astype(float)
         stiff = np.zeros(nch)
         for c in range(nch):
             delta = _PROBE[kinds[c]]
@@ -766,6 +775,11 @@ class LinkProblem:
             # DOF's stiffness, none above 25 %
             ratio = stiff[cols] / max(h_max, 1e-30)
             gate = np.clip((0.25 - ratio) / 0.2, 0.0, 1.0)
+            if kind == "angle" and self.link != 0:
+                # hinges with a small anatomical range (a knee's or an elbow's sideways
+                # tilt, +-15 degrees) are held too: fitted freely they drift to mimic
+                # the large hinges of the same joint
+                gate = np.maximum(gate, self.narrow[cols])
             floor = 1e-3 * self.s.beta / _PROBE[kind] ** 2 / 25.0
             w[cols] = self.s.prior * h_max * gate + floor
         self.stiffness = stiff
