@@ -36,14 +36,13 @@ shifts of the flexion channel up to 60 degrees are tried frame by frame (one
 evaluation scores a shift for all frames, as frame f's image terms depend on frame f's
 pose only), median-filtered, and the spline is fitted to the result.
 
-Backends: ``lm`` (default): Levenberg-Marquardt on the normal equations ``J^T J``
-(small: one link's control values) with a sparse Jacobian built by finite differences
-in the channel values (:meth:`LinkProblem.jacobian`: the Bezier locality makes one probe
-per channel enough for the image terms and three for the torques). ``scipy``:
-:func:`scipy.optimize.least_squares`, trust-region reflective (``trf``) with the same
-sparse Jacobian and LSMR steps (slower here: LSMR iterates over the ~100k residual
-rows; one pelvis solve of 10 iterations on 60 frames took 19.7 s against 12.7 s for
-``lm`` when both used the same finite-difference Jacobian). ``nlopt``: BOBYQA (derivative-free) on the sum of squares. Either
+Backends: ``scipy`` (default): :func:`scipy.optimize.least_squares`, trust-region
+reflective (``trf``) with LSMR steps and a sparse Jacobian built by finite differences in
+the channel values (:meth:`LinkProblem.jacobian`: the Bezier locality makes one probe
+per channel enough for the image terms and three for the torques). A hand-written
+Levenberg-Marquardt on the normal equations was tried and dropped: on the walk benchmark
+(keyframes every 15, noise 3 deg) it gave 4.47 deg at 0.31 s per frame against scipy's
+4.43 deg at 0.38 s. ``nlopt``: BOBYQA (derivative-free) on the sum of squares. Either
 way a link's result is kept only if its objective is not above its start, so the
 optimiser never makes it worse.
 
@@ -88,7 +87,7 @@ from estimation.splines import MotionSpline
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 METHODS = ("spline", "luminance", "patent")
-OPTIMIZERS = ("lm", "scipy", "nlopt")
+OPTIMIZERS = ("scipy", "nlopt")
 _SIL_CAP_PX = 5.0
 _SEARCH_DEG = (-60.0, -45.0, -30.0, -20.0, -10.0, -5.0, 5.0, 10.0, 20.0, 30.0, 45.0, 60.0)
 _TRUNK = [LINK_NAMES.index(n) for n in ("pelvis", "torso", "head")]
@@ -142,7 +141,7 @@ class EstimateSettings:
     method: str = "patent"
     luminance: str = "pixel"
     reference: str = "keyframe"
-    optimizer: str = "lm"
+    optimizer: str = "scipy"
     fixed_base: bool = False
     alpha: float = 0.2
     beta: float = 1.0
@@ -247,42 +246,6 @@ def _axis_rotations(angles: np.ndarray) -> np.ndarray:
     r[:, 2, 1] = sa * cc + ca * sb * sc
     r[:, 2, 2] = ca * cb
     return r
-
-
-def levenberg_marquardt(fun, jac, x0: np.ndarray, max_iter: int,
-                        ftol: float = 1e-4) -> tuple[np.ndarray, int]:  # fmt: skip
-    """Levenberg-Marquardt on the normal equations (Marquardt's diagonal scaling).
-
-    ``J^T J`` is small (the control values of one link), so each step is one dense
-    solve. A step is taken only when it lowers the cost, so the result is never worse
-    than ``x0``. Returns ``(x, evaluations)``, Jacobians counted as one each.
-    """
-    x = np.array(x0, dtype=np.float64)
-    r = fun(x)
-    cost = float(r @ r)
-    nfev, lam = 1, 1e-3
-    for _ in range(max_iter):
-        j = jac(x)
-        nfev += 1
-        a = (j.T @ j).toarray() if sp.issparse(j) else j.T @ j
-        g = j.T @ r
-        diag = np.maximum(np.diag(a), 1e-9 * max(float(np.diag(a).max()), 1e-30))
-        rel = 0.0
-        improved = False
-        for _ in range(8):
-            xn = x + np.linalg.solve(a + lam * np.diag(diag), -g)
-            rn = fun(xn)
-            nfev += 1
-            cn = float(rn @ rn)
-            if cn < cost:
-                rel = (cost - cn) / max(cost, 1e-300)
-                x, r, cost, improved = xn, rn, cn, True
-                lam = max(lam / 3.0, 1e-7)
-                break
-            lam *= 5.0
-        if not improved or rel < ftol:
-            break
-    return x, nfev
 
 
 class VideoTerms:
@@ -809,13 +772,11 @@ class LinkProblem:
             xs = self.search(xs)
         if self.s.optimizer == "nlopt":
             x, nfev = self._solve_nlopt(xs)
-        elif self.s.optimizer == "scipy":
+        else:
             res = least_squares(self.residuals, xs, jac=self.jacobian, method="trf",
                                 tr_solver="lsmr", x_scale="jac", max_nfev=self.s.max_iter,
                                 ftol=1e-4, xtol=1e-6)  # fmt: skip
             x, nfev = res.x, int(res.nfev + (res.njev or 0) * (len(self.ch) + 1))
-        else:
-            x, nfev = levenberg_marquardt(self.residuals, self.jacobian, xs, self.s.max_iter)
         c1 = self.cost(x)
         if not c1 <= c0:  # never worse than the start (also catches NaN)
             x, c1 = x0, c0

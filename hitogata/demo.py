@@ -71,6 +71,24 @@ def demo_steps(out: Path, n_components: int | None = None) -> list[list[str]]:
              "--force"],
         ]  # fmt: skip
     steps += [
+        # 5. motion from video: a synthetic video with known answers, estimated back
+        ["synth", o("walk.npz"), "--out", o("synth"), "--every", "10", "--noise-deg", "2",
+         "--seed", "0", "--force"],
+        ["estimate", o("synth/video.mp4"), "--keyframes", o("synth/keyframes.json"),
+         "--camera", o("synth/camera.json"), "--method", "spline", "--out",
+         o("estimate_spline.npz"), "--force"],
+        ["estimate", o("synth/video.mp4"), "--keyframes", o("synth/keyframes.json"),
+         "--camera", o("synth/camera.json"), "--method", "patent", "--out", o("estimate.npz"),
+         "--report", o("estimate_report.json"), "--force"],
+        ["evaluate", o("estimate_spline.npz"), o("synth/truth.npz")],
+        ["evaluate", o("estimate.npz"), o("synth/truth.npz")],
+        ["render", o("estimate.npz"), "--out", o("estimate_overlay.mp4"), "--camera",
+         o("synth/camera.json"), "--overlay", o("synth/video.mp4"), "--alpha", "0.5",
+         "--fast", "--force"],
+        # and the components of the estimate
+        ["ica", "fit", o("estimate.npz"), "--out", o("estimate_ica.npz"), "--force"],
+        ["ica", "plot", o("estimate_ica.npz"), o("estimate.npz"), "--out",
+         o("estimate_fig3.png"), "--force"],
         ["ica", "edit", o("walk.npz"), "--ica", o("walk_ica.npz"), "--gain", "1=2",
          "--out", o("walk_ic1x2.npz"), "--force"],
         ["render", o("walk_ic1x2.npz"), "--out", o("walk_ic1x2.mp4"), "--azimuth", "60",

@@ -10,7 +10,7 @@ from hitogata.cli import add_command
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    from estimation.optimizer import EstimateSettings
+    from estimation.optimizer import OPTIMIZERS, EstimateSettings
 
     d = EstimateSettings()
     p = add_command(
@@ -34,9 +34,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help=f"eq. 14 form: region sums or per pixel (default {d.luminance})")  # fmt: skip
     p.add_argument("--reference", choices=("keyframe", "previous", "both"), default=d.reference,
                    help=f"per-pixel reference frame (default {d.reference})")  # fmt: skip
-    p.add_argument("--optimizer", choices=("lm", "scipy", "nlopt"), default=d.optimizer,
-                   help="lm: Levenberg-Marquardt on the sparse normal equations; scipy: "
-                   "least_squares (trf, lsmr); nlopt: BOBYQA (default %(default)s)")  # fmt: skip
+    p.add_argument("--optimizer", choices=OPTIMIZERS, default=d.optimizer,
+                   help="scipy: least_squares (trust-region reflective, LSMR steps, sparse "
+                   "Jacobian); nlopt: BOBYQA, derivative-free (default %(default)s)")  # fmt: skip
     p.add_argument("--fixed-base", action="store_true", help="the patent's fixed base for torques")
     p.add_argument(
         "--alpha", type=float, default=d.alpha, help=f"torque weight (default {d.alpha})"
