@@ -38,7 +38,7 @@ from bodymodel.camera import CAMERA_NAME, Camera, default_camera
 from bodymodel.motion import Motion
 from bodymodel.render import BodyRenderer, camera_model
 from bodymodel.skeleton import HINGE_NAMES
-from hitogata.video import Mp4Writer, render_motion, render_to_writer
+from hitogata.video import MP4_PRESETS, Mp4Writer, render_motion, render_to_writer
 
 FAST_OFF = (
     mujoco.mjtRndFlag.mjRND_SHADOW,
@@ -123,7 +123,7 @@ def pipeline_fns(
     cam = renderer.camera
 
     def loop() -> None:
-        writer = Mp4Writer(path, cam.size, motion.fps)
+        writer = Mp4Writer(path, cam.size, motion.fps, preset=MP4_PRESETS[fast])
         render_to_writer(lambda i, out: renderer.rgb(qpos[i], out=out), len(qpos), cam.size,
                          writer, progress=False)  # fmt: skip
 

@@ -212,11 +212,18 @@ class PngDirWriter(FrameWriter):
         shutil.rmtree(self._tmp, ignore_errors=True)
 
 
-def open_writer(path: str | os.PathLike, size: tuple[int, int], fps: float) -> FrameWriter:
+MP4_PRESETS = {False: "veryfast", True: "ultrafast"}
+"""x264 preset by ``fast``: a fast (preview) render also encodes fast, at about three
+times the file size, so that encoding keeps up with the renderer on two cores."""
+
+
+def open_writer(
+    path: str | os.PathLike, size: tuple[int, int], fps: float, fast: bool = False
+) -> FrameWriter:
     """A writer for ``path`` by its kind (see :func:`output_kind`)."""
     kind = output_kind(path)
     if kind == "mp4":
-        return Mp4Writer(Path(path), size, fps)
+        return Mp4Writer(Path(path), size, fps, preset=MP4_PRESETS[fast])
     if kind == "gif":
         return GifWriter(Path(path), fps)
     return PngDirWriter(Path(path))
@@ -447,5 +454,5 @@ def render_motion(
             np.copyto(out, background)
             out[on] = (a * body_rgb[on] + (1 - a) * background[on] + 0.5).astype(np.uint8)
 
-        writer = open_writer(path, size, motion.fps)
+        writer = open_writer(path, size, motion.fps, fast=fast)
         return render_to_writer(render, motion.n_frames, size, writer, progress=progress)
