@@ -44,13 +44,14 @@ import math
 import os
 from dataclasses import dataclass, field, replace
 from numbers import Real
+from pathlib import Path
 from typing import Any
 
 import mujoco
 import numpy as np
 
 from bodymodel.errors import InputError
-from bodymodel.fileio import require_file, write_text
+from bodymodel.fileio import load_json, write_text
 
 FORMAT = "hitogata-camera"
 CAMERA_NAME = "hitogata_cam"
@@ -470,11 +471,8 @@ class Camera:
         Raises:
             InputError: for a missing file, invalid JSON, or a missing/non-numeric field.
         """
-        p = require_file(path)
-        try:
-            doc = json.loads(p.read_text())
-        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-            raise InputError(f"{p}: not valid JSON ({exc})") from None
+        p = Path(path)
+        doc = load_json(p)
         return cls.from_json(doc, str(p))
 
 

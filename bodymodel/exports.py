@@ -33,13 +33,14 @@ from __future__ import annotations
 import io
 import json
 import os
+from pathlib import Path
 
 import numpy as np
 
 from bodymodel.anthropometry import BodyParams
 from bodymodel.builder import body_xml
 from bodymodel.errors import InputError
-from bodymodel.fileio import require_file, write_text
+from bodymodel.fileio import load_json, write_text
 from bodymodel.motion import Motion
 from bodymodel.skeleton import HINGE_NAMES, NQ
 
@@ -81,11 +82,8 @@ def save_motion_json(path: str | os.PathLike, motion: Motion) -> None:
 
 def load_motion_json(path: str | os.PathLike) -> Motion:
     """Read a JSON motion written by :func:`save_motion_json`."""
-    p = require_file(path)
-    try:
-        data = json.loads(p.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise InputError(f"{p} is not valid JSON ({exc})") from None
+    p = Path(path)
+    data = load_json(p)
     if not isinstance(data, dict) or data.get("format") != JSON_FORMAT:
         raise InputError(f"{p} is not a hitogata JSON motion (format {JSON_FORMAT!r})")
     if list(data.get("hinge_names", [])) != list(HINGE_NAMES):

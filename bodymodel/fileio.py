@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import json
 import os
 import tempfile
 from collections.abc import Iterator
@@ -101,3 +102,16 @@ def load_npz(path: str | os.PathLike, required: tuple[str, ...] = ()) -> dict[st
     if missing:
         raise InputError(f"{p} lacks {', '.join(missing)}; is it the right kind of file?")
     return out
+
+
+def load_json(path: str | os.PathLike) -> object:
+    """The decoded JSON document in an existing file.
+
+    Raises:
+        InputError: for a missing or unreadable file, or text that is not valid JSON.
+    """
+    p = require_file(path)
+    try:
+        return json.loads(p.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise InputError(f"{p}: not valid JSON ({exc})") from None

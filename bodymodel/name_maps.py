@@ -48,12 +48,12 @@ lowest ankle on the floor, and does not re-align elbow and knee axes.
 
 from __future__ import annotations
 
-import json
 import os
 from dataclasses import dataclass
+from pathlib import Path
 
 from bodymodel.errors import InputError
-from bodymodel.fileio import require_file
+from bodymodel.fileio import load_json
 from bodymodel.skeleton import LINK_NAMES
 from bodymodel.source_skeleton import SourceSkeleton
 
@@ -175,11 +175,8 @@ def map_from_dict(data: dict, where: str = "name map") -> NameMap:
 
 def load_name_map(path: str | os.PathLike) -> NameMap:
     """Read a JSON name map (format in the module docstring)."""
-    p = require_file(path)
-    try:
-        data = json.loads(p.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise InputError(f"{p} is not valid JSON ({exc})") from None
+    p = Path(path)
+    data = load_json(p)
     return map_from_dict(data, str(p))
 
 

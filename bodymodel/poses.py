@@ -34,12 +34,13 @@ import json
 import math
 import os
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 from scipy.spatial.transform import Rotation
 
 from bodymodel.errors import InputError
-from bodymodel.fileio import require_file, write_text
+from bodymodel.fileio import load_json, write_text
 from bodymodel.skeleton import HINGE_NAMES, NQ
 
 FORMAT = "hitogata-poses"
@@ -179,11 +180,8 @@ def parse_poses(doc: object, source: str = "poses") -> PoseSet:
 
 def load_poses(path: str | os.PathLike) -> PoseSet:
     """Read a pose file (keyframes or storyboard)."""
-    p = require_file(path)
-    try:
-        doc = json.loads(p.read_text())
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise InputError(f"{p}: not valid JSON ({exc})") from None
+    p = Path(path)
+    doc = load_json(p)
     return parse_poses(doc, str(p))
 
 
