@@ -53,10 +53,12 @@ def body_from_arrays(data: dict[str, np.ndarray]) -> BodyParams:
     return BodyParams(float(data["height_m"]), float(data["mass_kg"]), str(data["sex"]))
 
 
-def save_motion_npz(path: str | os.PathLike, motion: Motion) -> None:
-    """Write a motion as ``.npz`` at full precision."""
+def save_motion_npz(path: str | os.PathLike, motion: Motion, **extra: object) -> None:
+    """Write a motion as ``.npz`` at full precision; ``extra`` arrays are stored beside it
+    (an estimate's ``start_frame`` and ``key_frames``, say)."""
     save_npz(
         path,
+        **extra,
         qpos=motion.qpos,
         fps=np.float64(motion.fps),
         joint_names=np.array(HINGE_NAMES),

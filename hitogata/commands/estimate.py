@@ -68,11 +68,10 @@ def run(args: argparse.Namespace) -> int:
 
     from bodymodel.body import get_body
     from bodymodel.camera import Camera
-    from bodymodel.fileio import check_output_path, save_npz, write_text
+    from bodymodel.fileio import check_output_path, write_text
     from bodymodel.motion import Motion
-    from bodymodel.motion_files import body_arrays
+    from bodymodel.motion_files import save_motion_npz
     from bodymodel.poses import load_poses
-    from bodymodel.skeleton import HINGE_NAMES, QPOS_NAMES
     from estimation.keyframes import local_frames, validate_keyframes
     from estimation.optimizer import EstimateSettings, estimate_motion
     from estimation.video import VideoReader
@@ -108,10 +107,8 @@ def run(args: argparse.Namespace) -> int:
     res = estimate_motion(body, camera, frames, local_frames(poses, rng), poses.qpos, fps, settings,
                           progress=not args.quiet)  # fmt: skip
     motion = Motion.from_qpos(res.qpos, fps, body.params)
-    save_npz(out, qpos=motion.qpos, fps=np.float64(fps), joint_names=np.array(HINGE_NAMES),
-             qpos_names=np.array(QPOS_NAMES), format=np.str_("hitogata-motion"), version=np.int64(1),
-             start_frame=np.int64(rng.start), key_frames=np.asarray(poses.frames, np.int64),
-             method=np.str_(args.method), **body_arrays(body.params))  # fmt: skip
+    save_motion_npz(out, motion, start_frame=np.int64(rng.start),
+                    key_frames=np.asarray(poses.frames, np.int64), method=np.str_(args.method))  # fmt: skip
     if report is not None:
         write_text(report, json.dumps(res.report(), indent=1) + "\n")
     print(f"wrote {out}: {motion.n_frames} frames by {args.method} in {res.seconds:.1f} s "
