@@ -21,6 +21,7 @@ import cv2
 import mujoco
 import numpy as np
 
+from bodymodel.arrays import readonly
 from bodymodel.body import Body
 from bodymodel.camera import Camera
 from bodymodel.kinematics import link_poses
@@ -28,12 +29,6 @@ from bodymodel.skeleton import LINK_NAMES, LINKS
 
 DEPTH_TOL_M = 0.03
 """Slack of the z-test (m): the depth render is per pixel, samples are not at its centres."""
-
-
-def _readonly(a: np.ndarray) -> np.ndarray:
-    a = np.array(a, copy=True)
-    a.setflags(write=False)
-    return a
 
 
 @dataclass(frozen=True)
@@ -51,8 +46,8 @@ class SurfaceSamples:
     normals: np.ndarray = field(repr=False)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "points", _readonly(np.asarray(self.points, float)))
-        object.__setattr__(self, "normals", _readonly(np.asarray(self.normals, float)))
+        object.__setattr__(self, "points", readonly(self.points))
+        object.__setattr__(self, "normals", readonly(self.normals))
 
     def __len__(self) -> int:
         return len(self.points)

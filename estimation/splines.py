@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from bodymodel.arrays import readonly
 from bodymodel.errors import InputError
 from bodymodel.skeleton import NQ, NV
 
@@ -39,12 +40,6 @@ CHART_LIMIT_RAD = np.deg2rad(150.0)
 N_CHANNELS = NV
 """Channels of a motion spline: root position (3, m), root rotation vector (3, rad),
 30 hinges (rad): the order of ``DOF_NAMES``."""
-
-
-def _readonly(a: np.ndarray, dtype: type = np.float64) -> np.ndarray:
-    a = np.array(a, dtype=dtype, copy=True)
-    a.setflags(write=False)
-    return a
 
 
 def hermite_tangents(knots: np.ndarray, values: np.ndarray) -> np.ndarray:
@@ -122,9 +117,9 @@ class BezierSpline:
         key = np.asarray(self.key, dtype=bool)
         if key.shape != t.shape:
             raise InputError("key flags must have one entry per knot")
-        object.__setattr__(self, "knots", _readonly(t))
-        object.__setattr__(self, "control", _readonly(c))
-        object.__setattr__(self, "key", _readonly(key, bool))
+        object.__setattr__(self, "knots", readonly(t))
+        object.__setattr__(self, "control", readonly(c))
+        object.__setattr__(self, "key", readonly(key, bool))
 
     @classmethod
     def hermite(cls, knots: np.ndarray, values: np.ndarray) -> BezierSpline:
@@ -262,7 +257,7 @@ class MotionSpline:
         if self.spline.n_channels != N_CHANNELS:
             raise InputError(f"a motion spline needs {N_CHANNELS} channels")
         object.__setattr__(
-            self, "chart", _readonly(np.asarray(self.chart) / np.linalg.norm(self.chart))
+            self, "chart", readonly(np.asarray(self.chart) / np.linalg.norm(self.chart))
         )
 
     @classmethod
