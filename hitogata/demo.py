@@ -113,6 +113,6 @@ def run_demo(out: Path) -> None:
         run_verb(argv)
     from hitogata.demo_figures import torque_figure
 
-    torque_figure(out / "torques.csv", out / "torques.png")
+    torque_figure(out / "walk.npz", out / "torques.png")
     print(f"\nwrote {out / 'torques.png'}")
     print(f"\ndemo finished in {time.perf_counter() - start:.0f} s; outputs in {out}/")
