@@ -89,7 +89,6 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 METHODS = ("spline", "luminance", "patent")
 OPTIMIZERS = ("scipy", "nlopt")
 _SIL_CAP_PX = 5.0
-_SEARCH_DEG = (-60.0, -45.0, -30.0, -20.0, -10.0, -5.0, 5.0, 10.0, 20.0, 30.0, 45.0, 60.0)
 _TRUNK = [LINK_NAMES.index(n) for n in ("pelvis", "torso", "head")]
 _PROBE = {"angle": np.deg2rad(1.0), "position": 0.01}
 
@@ -124,9 +123,16 @@ class EstimateSettings:
         min_cos: drop samples seen at a grazing angle (normal to camera cosine below
             this): their pixels mix the link with what lies behind it.
         move_px: re-render a frame when its pose moved this far on the image (pixels).
-        search: before the local solve, search shifts of up to 60 degrees (a third of
-            that for the root's rotation) frame by frame and fit the spline to the best
-            (see :meth:`LinkProblem.search`).
+        search: before the local solve, search shifts of the flexion (the root's
+            rotation) frame by frame and fit the spline to a smooth path through the
+            best (see :meth:`LinkProblem.search`).
+        search_deg: the largest shift searched (deg), within the hinge's anatomical
+            range.
+        search_root_deg: the largest shift of the root's rotation searched (deg).
+        search_root_m: the largest shift of the root's position searched (m), across
+            the optical axis.
+        search_step_deg: the grid step of the search (deg; 0.35 times for the root).
+        search_smooth: weight of the path's smoothness in the search (per 10 deg).
         subtree: fit a link from its whole subtree's surface (the links it carries, at
             their current relative pose) instead of its own.
         joint_children: move the joints of the links hanging from a link in its solve
@@ -158,6 +164,11 @@ class EstimateSettings:
     min_cos: float = 0.35
     move_px: float = 1.0
     search: bool = True
+    search_deg: float = 150.0
+    search_root_deg: float = 24.5
+    search_root_m: float = 0.15
+    search_step_deg: float = 5.0
+    search_smooth: float = 0.1
     subtree: bool = True
     joint_children: bool = True
     free_keys: bool = False
@@ -173,10 +184,12 @@ class EstimateSettings:
                     f"{name} must be one of {', '.join(allowed)}, got {getattr(self, name)!r}"
                 )
         for name in ("alpha", "beta", "silhouette", "prior", "depth_prior", "blur_px",
-                     "coarse_blur_px", "move_px"):  # fmt: skip
+                     "coarse_blur_px", "move_px", "search_deg", "search_root_deg", "search_root_m", "search_smooth"):  # fmt: skip
             v = getattr(self, name)
             if not (np.isfinite(v) and v >= 0):
                 raise InputError(f"{name} must be a number >= 0, got {v}")
+        if not (np.isfinite(self.search_step_deg) and self.search_step_deg > 0):
+            raise InputError(f"search_step_deg must be > 0, got {self.search_step_deg}")
         if self.knot_step < 1 or self.max_iter < 1 or self.passes < 1 or self.max_samples < 10:
             raise InputError("knot_step, max_iter, passes must be >= 1 and max_samples >= 10")
 
@@ -246,6 +259,39 @@ def _axis_rotations(angles: np.ndarray) -> np.ndarray:
     r[:, 2, 1] = sa * cc + ca * sb * sc
     r[:, 2, 2] = ca * cb
     return r
+
+
+def smooth_path(costs: np.ndarray, states: np.ndarray, fixed: np.ndarray, smooth: float) -> np.ndarray:
+    """The sequence of states minimising per-frame costs plus a smoothness penalty (Viterbi).
+
+    Args:
+        costs: (S, F) cost of state s in frame f (inf: not allowed).
+        states: (S,) the state values (in the units the penalty is per).
+        fixed: (F,) bool, frames held at the state nearest 0.
+        smooth: weight of ``(states[j] - states[i]) ** 2`` between consecutive frames,
+            with the costs in units of their mean over the frames that are not fixed.
+
+    Returns:
+        (F,) int, the state index of each frame.
+    """
+    n_s, n_f = costs.shape
+    free = ~np.asarray(fixed)
+    seen = costs[:, free][np.isfinite(costs[:, free])]
+    u = costs / max(float(seen.mean()) if seen.size else 1.0, 1e-30)
+    zero = int(np.argmin(np.abs(states)))
+    u[:, ~free] = np.where(np.arange(n_s)[:, None] == zero, 0.0, np.inf)
+    pair = smooth * (states[:, None] - states[None, :]) ** 2
+    acc = u[:, 0].copy()
+    back = np.zeros((n_f, n_s), np.int64)
+    for f in range(1, n_f):
+        tot = acc[:, None] + pair  # from state i (rows) to state j (columns)
+        back[f] = np.argmin(tot, axis=0)
+        acc = tot[back[f], np.arange(n_s)] + u[:, f]
+    path = np.zeros(n_f, np.int64)
+    path[-1] = int(np.argmin(acc))
+    for f in range(n_f - 1, 0, -1):
+        path[f - 1] = back[f, path[f]]
+    return path
 
 
 class VideoTerms:
@@ -325,8 +371,10 @@ class LinkProblem:
         # the links whose joints move in this solve: the link and, with joint_children,
         # the links hanging from it (their estimate is only a start for their own level)
         self.free_links = [link]
-        if settings.joint_children and link != 0:
-            self.free_links += [i for i, lk in enumerate(LINKS) if lk.parent == LINK_NAMES[link]]
+        if settings.joint_children:
+            kids = [i for i, lk in enumerate(LINKS) if lk.parent == LINK_NAMES[link]]
+            # (the root: none; solving the torso with it was worse on the walk)
+            self.free_links += [i for i in kids if link != 0]
         self.ch = np.concatenate(
             [np.arange(LINK_DOFS[j].start, LINK_DOFS[j].stop) for j in self.free_links]
         )
@@ -444,16 +492,18 @@ class LinkProblem:
         """World (F, 3, 3) rotation and (F, 3) origin of each free link."""
         k = self.link
         if k == 0:
-            rot = (self.chart * Rotation.from_rotvec(values[:, 3:6])).as_matrix()
-            return {0: (rot, values[:, 0:3])}
-        r_k = self.r_par @ _axis_rotations(values[:, self.ch_of[k]])
-        out = {k: (r_k, self.p_link)}
+            r_k = (self.chart * Rotation.from_rotvec(values[:, 3:6])).as_matrix()
+            p_k = values[:, 0:3]
+        else:
+            r_k = self.r_par @ _axis_rotations(values[:, self.ch_of[k]])
+            p_k = self.p_link
+        out = {k: (r_k, p_k)}
         for j in self.free_links[1:]:
             # children hang at a fixed offset in the link's frame (link frames carry no
             # rotation at rest), turned by their own three hinges
             out[j] = (
                 r_k @ _axis_rotations(values[:, self.ch_of[j]]),
-                self.p_link + r_k @ self.offsets[j],
+                p_k + r_k @ self.offsets[j],
             )
         return out
 
@@ -524,12 +574,12 @@ class LinkProblem:
 
     def _qpos_with(self, values: np.ndarray) -> np.ndarray:
         q = self.qpos.copy()
+        hinges = self.ch >= 6
         if self.link == 0:
             q[:, 0:3] = values[:, 0:3]
             quat = (self.chart * Rotation.from_rotvec(values[:, 3:6])).as_quat(scalar_first=True)
             q[:, 3:7] = quat * np.where(quat[:, :1] < 0, -1.0, 1.0)
-        else:
-            q[:, self.ch + 1] = values  # qpos index = dof index + 1 past the root
+        q[:, self.ch[hinges] + 1] = values[:, hinges]  # qpos index = dof index + 1
         return q
 
     def _torque_values(self, values: np.ndarray) -> np.ndarray:
@@ -638,50 +688,58 @@ class LinkProblem:
         out["prior"] = float(pr @ pr)
         return out
 
-    def search(self, x: np.ndarray, steps_deg: tuple[float, ...] = _SEARCH_DEG) -> np.ndarray:
-        """A coarse search frame by frame, then a spline fit through what it found.
+    def search(self, x: np.ndarray) -> np.ndarray:
+        """A coarse search frame by frame, a smooth path through it, a spline fit to that.
 
         A local method only finds what lies within a few degrees (the luminance basin is
         about +-10 degrees wide); between keyframes 15 frames apart a knee can be 60
         degrees off. With the keyframe template, the image terms of frame f depend on
         frame f's pose only, so one evaluation per trial shift scores that shift for
-        every frame at once: each of the link's own channels in turn (twice round), each
-        frame keeps its best shift, and the control values are then fitted to the
-        shifted curve by least squares (the keyframe values stay). The local solve that
-        follows starts from there; :meth:`solve` still keeps the start if it is better.
+        every frame at once. Shifts of the link's flexion channel (each rotation channel
+        of the root, twice round) on a grid of ``search_deg`` in ``search_step_deg``
+        steps are scored on the link's own surface (its children are still at the
+        spline and would pull it their way); the path of shifts that minimises the
+        per-frame costs plus ``search_smooth`` times the squared change of shift from
+        frame to frame (per 10 degrees, costs in units of their mean), with no shift at
+        the keyframes, is found by dynamic programming (Viterbi). The control values
+        are then fitted to the shifted curve by least squares (the keyframe values
+        stay); the local solve starts from there, and :meth:`solve` still keeps the
+        start if it is better.
         """
         if self.s.luminance != "pixel" or self.s.reference == "previous":
             return x
         nr, nch = len(self.rows), len(self.ch)
-        key = np.zeros(self.n_frames, bool)
-        key[np.asarray(self.ref_a)] = True
-        key[np.asarray(self.ref_b)] = True
-        movable = ~key
+        fixed = np.zeros(self.n_frames, bool)
+        fixed[np.asarray(self.ref_a)] = True
+        fixed[np.asarray(self.ref_b)] = True
         values = self._values(x)
         target = values.copy()
         sl = self.ch_of[self.link]
-        # flexion (y) only: in a walk or a run it is what the spline misses most; shifts
-        # of the sideways and twist hinges found this way mostly mimic it (they drifted)
-        own = [sl.start + 1] if self.link != 0 else list(range(sl.start, sl.stop))
-        for _ in range(2):
-            for c in own:
-                if self.link == 0 and c < 3:
-                    continue  # the root's position: the depth prior and the keys hold it
-                scale = 0.35 if self.link == 0 else 1.0  # the root turns less than a knee bends
-                best = self.frame_costs_from_values(target, torque=False)
-                best_d = np.zeros(self.n_frames)
-                for d_deg in steps_deg:
-                    d = np.deg2rad(d_deg) * scale
-                    vt = target.copy()
-                    vt[movable, c] += d
-                    fc = self.frame_costs_from_values(vt, torque=False)
-                    better = fc < 0.9 * best  # a clear gain only: the rest stays put
-                    best = np.where(better, fc, best)
-                    best_d = np.where(better, d, best_d)
-                # a lone frame that jumps is a wrong match more often than a motion
-                target[:, c] += np.where(
-                    movable, median_filter(best_d, size=5, mode="nearest"), 0.0
-                )
+        only = None if self.link == 0 else self.link  # the root: the whole trunk
+        margin = np.deg2rad(5.0)
+        # each move: (the change of the channel values per unit of shift, its channel)
+        moves: list[tuple[np.ndarray, int | None]] = []
+        if self.link == 0:
+            # the root: its position across the optical axis (a run bounces by 10 cm),
+            # then each rotation channel, twice round; the depth prior holds the rest
+            for axis in (self.t.camera.rotation[:, 1], self.t.camera.rotation[:, 0]):
+                moves.append((np.concatenate([axis, np.zeros(nch - 3)]), None))
+            moves += [(np.eye(nch)[c], c) for c in range(3, 6)]
+            moves = moves * 2
+        else:
+            # flexion (y) only: in a walk or a run it is what the spline misses most;
+            # shifts of the sideways and twist hinges found this way mostly mimic it
+            moves = [(np.eye(nch)[sl.start + 1], sl.start + 1)]
+        for direction, c in moves:
+            shifts, allowed, unit = self._search_shifts(target, c, margin)
+            table = np.full((len(shifts), self.n_frames), np.inf)
+            for i, d in enumerate(shifts):
+                vt = target.copy()
+                vt[~fixed] += d * direction
+                fc = self.frame_costs_from_values(vt, torque=False, owner=only)
+                table[i] = np.where(allowed[i] | fixed, fc, np.inf)
+            path = smooth_path(table, shifts / unit, fixed, self.s.search_smooth)
+            target[~fixed] += shifts[path][~fixed, None] * direction
         self.search_target = target
         # least squares fit of the control values to the found curve (own channels only)
         cols = np.arange(self.ch_of[self.link].start, self.ch_of[self.link].stop)
@@ -692,15 +750,62 @@ class LinkProblem:
         xm[:, cols] = np.linalg.solve(a, rhs)
         return xm.ravel()
 
-    def frame_costs_from_values(self, values: np.ndarray, torque: bool = True) -> np.ndarray:
-        """(F,) image terms (and torque) of the objective per frame, at channel values."""
+    def _search_shifts(self, values: np.ndarray, c: int | None,
+                       margin: float) -> tuple[np.ndarray, np.ndarray, float]:  # fmt: skip
+        """The shifts the search tries along one move, where each is allowed, its unit.
+
+        - A hinge (channel ``c`` of a link): every shift (rad) that takes some frame
+          anywhere in the anatomical range (plus ``margin``), up to ``search_deg`` (a
+          run's knee can be 100 degrees off the spline); a shift is allowed in a frame
+          where it lands in the range; the smoothness penalty is per 10 degrees.
+        - The root's rotation (``c`` in 3..5): up to ``search_root_deg`` either way,
+          everywhere, per 3.5 degrees.
+        - The root's position (``c`` None): up to ``search_root_m`` (m), per 3.5 cm.
+
+        Args:
+            values: (F, nch) current channel values.
+
+        Returns:
+            ``(shifts, allowed, unit)``: (S,), (S, F) bool and the penalty's unit.
+        """
+        n_f = len(values)
+        if c is None or c < 6 and self.link == 0:
+            if c is None:
+                limit, step, unit = self.s.search_root_m, 0.01, 0.035
+            else:
+                limit = np.deg2rad(self.s.search_root_deg)
+                step, unit = np.deg2rad(0.35 * self.s.search_step_deg), np.deg2rad(3.5)
+            shifts = np.arange(-limit, limit + 1e-9, step)
+            shifts -= shifts[np.argmin(np.abs(shifts))]  # zero is on the grid
+            return shifts, np.ones((len(shifts), n_f), bool), unit
+        current = values[:, c]
+        step = np.deg2rad(self.s.search_step_deg)
+        limit = np.deg2rad(self.s.search_deg)
+        lo, hi = np.deg2rad(joint_range_deg(DOF_NAMES[self.ch[c]]))
+        lo, hi = lo - margin, hi + margin
+        down = min(limit, max(0.0, float(current.max()) - lo))
+        up = min(limit, max(0.0, hi - float(current.min())))
+        shifts = np.concatenate([-np.arange(step, down + 1e-9, step)[::-1], [0.0],
+                                 np.arange(step, up + 1e-9, step)])  # fmt: skip
+        landed = current[None, :] + shifts[:, None]
+        allowed = (landed >= lo) & (landed <= hi) | (shifts[:, None] == 0.0)
+        return shifts, allowed, np.deg2rad(10.0)
+
+    def frame_costs_from_values(self, values: np.ndarray, torque: bool = True,
+                                owner: int | None = None) -> np.ndarray:  # fmt: skip
+        """(F,) image terms (and torque) of the objective per frame, at channel values.
+
+        With ``owner`` only the samples on that link's own surface count.
+        """
         q = self._quantities(values)
         out = np.zeros(self.n_frames)
-        for block in self.lum_blocks:
-            r = self.lum_scale * self._block_residuals(block, q)
-            out += np.bincount(block[2][0][1], weights=r * r, minlength=self.n_frames)
-        r = self.sil_w * self._block_residuals(self.sil_block, q)
-        out += np.bincount(self.sil_block[2][0][1], weights=r * r, minlength=self.n_frames)
+        for block in (*self.lum_blocks, self.sil_block):
+            scale = self.sil_w if block is self.sil_block else self.lum_scale
+            r = scale * self._block_residuals(block, q)
+            frames, cols = block[2][0][1], block[2][0][2]
+            if owner is not None:
+                r = r * (self.owner[cols] == owner)
+            out += np.bincount(frames, weights=r * r, minlength=self.n_frames)
         if torque and self.torque_on:
             tau = self.tau_scale * self._torque_values(values)
             out[1:-1] += (tau * tau).sum(1)
