@@ -61,7 +61,6 @@ from dataclasses import asdict, dataclass, field
 import cv2
 import numpy as np
 import scipy.sparse as sp
-from scipy.ndimage import median_filter
 from scipy.optimize import least_squares
 from scipy.spatial.transform import Rotation
 
@@ -261,7 +260,9 @@ def _axis_rotations(angles: np.ndarray) -> np.ndarray:
     return r
 
 
-def smooth_path(costs: np.ndarray, states: np.ndarray, fixed: np.ndarray, smooth: float) -> np.ndarray:
+def smooth_path(
+    costs: np.ndarray, states: np.ndarray, fixed: np.ndarray, smooth: float
+) -> np.ndarray:
     """The sequence of states minimising per-frame costs plus a smoothness penalty (Viterbi).
 
     Args:
@@ -769,7 +770,7 @@ class LinkProblem:
             ``(shifts, allowed, unit)``: (S,), (S, F) bool and the penalty's unit.
         """
         n_f = len(values)
-        if c is None or c < 6 and self.link == 0:
+        if c is None or (c < 6 and self.link == 0):
             if c is None:
                 limit, step, unit = self.s.search_root_m, 0.01, 0.035
             else:
