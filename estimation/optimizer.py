@@ -8,10 +8,11 @@ level 3 (forearms).
 
 - The pelvis is fitted from the trunk's surface (pelvis, torso, head): the limbs are
   still at the spline then and would drag it.
-- Any other link is fitted from its subtree's surface (moving the thigh moves the shank
-  and foot, which are seen too) and, with ``joint_children`` (default), the joints of
-  the links hanging from it move in the same solve, so that a child still at the
-  spline does not drag its parent; the children are solved again at their own level.
+- Any other link is fitted from its own surface. Its children are still at the spline
+  when it is solved (a shank can be 60 degrees off there), so their surfaces would drag
+  it: on the walk benchmark (keyframes every 15, 3 deg noise) fitting from the subtree
+  gave 3.83 deg against 3.43 from the link's own surface (``subtree`` and
+  ``joint_children`` bring the older behaviour back).
 
 Per link the objective is a sum of squared residuals (see :mod:`estimation.costs`):
 
@@ -31,10 +32,12 @@ Per link the objective is a sum of squared residuals (see :mod:`estimation.costs
   is tied to the spline's.
 
 Each solve starts with a coarse search (``search``): the luminance basin is about
-+-10 degrees wide and a knee can be 60 degrees off the spline between keyframes, so
-shifts of the flexion channel up to 60 degrees are tried frame by frame (one
++-10 degrees wide and a knee can be 60 degrees off the spline between keyframes (100 on
+the run), so shifts of the flexion channel across the hinge's anatomical range (of the
+root's position and rotation, +-15 cm and +-24.5 deg) are scored frame by frame (one
 evaluation scores a shift for all frames, as frame f's image terms depend on frame f's
-pose only), median-filtered, and the spline is fitted to the result.
+pose only), a smooth path through the scores is found by dynamic programming
+(:func:`smooth_path`, Viterbi), and the spline is fitted to it.
 
 Backends: ``scipy`` (default): :func:`scipy.optimize.least_squares`, trust-region
 reflective (``trf``) with LSMR steps and a sparse Jacobian built by finite differences in
@@ -133,7 +136,8 @@ class EstimateSettings:
         search_step_deg: the grid step of the search (deg; 0.35 times for the root).
         search_smooth: weight of the path's smoothness in the search (per 10 deg).
         subtree: fit a link from its whole subtree's surface (the links it carries, at
-            their current relative pose) instead of its own.
+            their current relative pose) instead of its own (the root: from the trunk
+            either way).
         joint_children: move the joints of the links hanging from a link in its solve
             too (their result is only the start of their own level's solve), so that a
             child that is still at the spline does not drag its parent.
@@ -168,8 +172,8 @@ class EstimateSettings:
     search_root_m: float = 0.15
     search_step_deg: float = 5.0
     search_smooth: float = 0.1
-    subtree: bool = True
-    joint_children: bool = True
+    subtree: bool = False
+    joint_children: bool = False
     free_keys: bool = False
     key_sigma_deg: float = 3.0
     seed: int = 0
