@@ -14,10 +14,13 @@ Each clip is rendered at 320x240 (``hitogata synth``'s textured body; its defaul
 camera, a three-quarter view from the front left as close as the motion allows),
 keyframes every 10, 15 and 30 frames, keyframe noise 0 and 3 degrees; every method
 estimates from the same video and keyframes. Printed: mean hinge-angle error (deg) on
-the non-keyframes, seconds per frame, and the error on links under 30 % visible.
+the non-keyframes, seconds per frame, and the error on links under 30 % visible. A
+method named with ``-free`` (``patent-free``) lets the keyframe values move (the
+``free_keys`` setting, for keyframes known to be noisy) and runs on the noisy rows only.
 
     python benchmarks/estimation.py --quick        # walk and run, every 15, noise 0 and 3
     python benchmarks/estimation.py                # everything (long on 2 cores)
+    python benchmarks/estimation.py --methods spline,luminance,patent,patent-free
 """
 
 from __future__ import annotations
@@ -48,6 +51,9 @@ from estimation.synth import synthesise  # noqa: E402
 from estimation.video import VideoReader  # noqa: E402
 
 DATA = Path(__file__).resolve().parent.parent / "tests" / "data" / "motions"
+# a method name ending so: the keyframes are treated as measurements (``free_keys``), on
+# the rows with noisy keyframes only
+FREE = "-free"
 
 
 def tile_cycle(motion: Motion, copies: int, treadmill: bool = True) -> Motion:
@@ -109,7 +115,12 @@ def run_case(motion: Motion, every: int, noise: float, methods: list[str], setti
         poses = load_poses(res.keyframes)
     out = {}
     for method in methods:
-        s = EstimateSettings(method=method, **settings)
+        if method.endswith(FREE):
+            if noise == 0:
+                continue  # clean keyframes: nothing to correct
+            s = EstimateSettings(method=method[: -len(FREE)], free_keys=True, **settings)
+        else:
+            s = EstimateSettings(method=method, **settings)
         t0 = time.perf_counter()
         est = estimate_motion(body, cam, frames, poses.frames, poses.qpos, fps, s)
         sec = time.perf_counter() - t0
@@ -158,14 +169,17 @@ def main(argv: list[str] | None = None) -> int:
                 )
     head = "| clip | frames | every | noise deg | " + " | ".join(f"{m} deg" for m in methods)
     head += " | " + " | ".join(f"{m} s/frame" for m in methods if m != "spline")
-    head += " | " + " | ".join(f"{m} occluded deg" for m in methods) + " |"
+    head += " | " + " | ".join(f"{m} occluded deg" for m in methods)
+    head += " | " + " | ".join(f"{m} joints mm" for m in methods) + " |"
     print(head)
     print("|" + "---|" * (head.count("|") - 1))
     for r in results:
         cells = [r["clip"], str(r["frames"]), str(r["every"]), f"{r['noise_deg']:g}"]
-        cells += [f"{r[m]['hinge_deg']:.2f}" for m in methods]
-        cells += [f"{r[m]['s_per_frame']:.2f}" for m in methods if m != "spline"]
-        cells += [f"{r[m]['occluded_deg']:.2f} ({r[m]['occluded_pairs']})" for m in methods]
+        cells += [f"{r[m]['hinge_deg']:.2f}" if m in r else "-" for m in methods]
+        cells += [f"{r[m]['s_per_frame']:.2f}" if m in r else "-" for m in methods if m != "spline"]
+        cells += [f"{r[m]['occluded_deg']:.2f} ({r[m]['occluded_pairs']})" if m in r else "-"
+                  for m in methods]  # fmt: skip
+        cells += [f"{r[m]['mpjpe_mm']:.1f}" if m in r else "-" for m in methods]
         print("| " + " | ".join(cells) + " |")
     if args.json:
         Path(args.json).write_text(json.dumps(results, indent=1))
