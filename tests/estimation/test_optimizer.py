@@ -15,6 +15,7 @@ from bodymodel.camera import Camera
 from bodymodel.errors import InputError
 from bodymodel.poses import load_poses
 from bodymodel.render import BodyRenderer
+from bodymodel.skeleton import DOF_NAMES, LINK_NAMES
 from estimation.optimizer import (
     EstimateSettings,
     LinkProblem,
@@ -107,3 +108,35 @@ def test_settings_are_checked() -> None:
         EstimateSettings(method="magic")
     with pytest.raises(InputError, match="alpha"):
         EstimateSettings(alpha=-1)
+
+
+def test_search_finds_a_knee_far_off_the_spline(tmp_path: Path) -> None:
+    """Keys at the truth, the knee's spline pushed 40 degrees off between them: the
+    search (a Viterbi path over shifts across the knee's range) finds it again."""
+    motion = synthetic_walk(17)
+    cam = Camera.orbit(35, 10, 2.6, (0.3, 0, 0.9), 160, 120)
+    synthesise(motion, tmp_path, every=8, noise_deg=0.0, camera=cam)
+    with VideoReader(tmp_path / "video.mp4") as v:
+        frames = v.read()
+    truth = np.asarray(motion.qpos)
+    keys = np.array([0, 8, 16])
+    s = EstimateSettings(max_samples=200)
+    ms = MotionSpline.from_keyframes(keys, truth[keys]).subdivide_every(s.knot_step)
+    # move the knee's inner control values (not the keys) by 40 degrees
+    dof = DOF_NAMES.index("knee_l_y")
+    control = np.array(ms.spline.control)
+    control[ms.spline.free_rows, dof] += np.deg2rad(40.0)
+    off = ms.with_spline(ms.spline.with_control(control))
+    body = get_body()
+    with BodyRenderer(body, cam, fast=True) as r:
+        terms = VideoTerms(body, cam, frames, s, r)
+        terms.cache.update(off.qpos(np.arange(17)))
+        prob = LinkProblem(terms, s, off, off, LINK_NAMES.index("shank_l"), keys, 30.0)
+        found = prob._values(prob.search(prob.x0))
+    inner = np.setdiff1d(np.arange(17), keys)
+    col = prob.ch_of[prob.link].start + 1
+    true_knee = truth[inner, dof + 1]
+    before = np.rad2deg(np.abs(off.qpos(inner)[:, dof + 1] - true_knee)).mean()
+    after = np.rad2deg(np.abs(found[inner, col] - true_knee)).mean()
+    assert before > 20.0
+    assert after < 0.35 * before, (before, after)
