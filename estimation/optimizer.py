@@ -91,6 +91,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 METHODS = ("spline", "luminance", "patent")
 OPTIMIZERS = ("scipy", "nlopt")
 _SIL_CAP_PX = 5.0
+_RANGE_MARGIN = np.deg2rad(5.0)  # the search may go this far past a hinge's range
 _TRUNK = [LINK_NAMES.index(n) for n in ("pelvis", "torso", "head")]
 _PROBE = {"angle": np.deg2rad(1.0), "position": 0.01}
 
@@ -187,7 +188,8 @@ class EstimateSettings:
                     f"{name} must be one of {', '.join(allowed)}, got {getattr(self, name)!r}"
                 )
         for name in ("alpha", "beta", "silhouette", "prior", "depth_prior", "blur_px",
-                     "coarse_blur_px", "move_px", "search_deg", "search_root_deg", "search_root_m", "search_smooth"):  # fmt: skip
+                     "coarse_blur_px", "move_px", "search_deg", "search_root_deg",
+                     "search_root_m", "search_smooth"):  # fmt: skip
             v = getattr(self, name)
             if not (np.isfinite(v) and v >= 0):
                 raise InputError(f"{name} must be a number >= 0, got {v}")
@@ -376,10 +378,8 @@ class LinkProblem:
         # the links whose joints move in this solve: the link and, with joint_children,
         # the links hanging from it (their estimate is only a start for their own level)
         self.free_links = [link]
-        if settings.joint_children:
-            kids = [i for i, lk in enumerate(LINKS) if lk.parent == LINK_NAMES[link]]
-            # (the root: none; solving the torso with it was worse on the walk)
-            self.free_links += [i for i in kids if link != 0]
+        if settings.joint_children and link != 0:
+            self.free_links += [i for i, lk in enumerate(LINKS) if lk.parent == LINK_NAMES[link]]
         self.ch = np.concatenate(
             [np.arange(LINK_DOFS[j].start, LINK_DOFS[j].stop) for j in self.free_links]
         )
@@ -497,18 +497,16 @@ class LinkProblem:
         """World (F, 3, 3) rotation and (F, 3) origin of each free link."""
         k = self.link
         if k == 0:
-            r_k = (self.chart * Rotation.from_rotvec(values[:, 3:6])).as_matrix()
-            p_k = values[:, 0:3]
-        else:
-            r_k = self.r_par @ _axis_rotations(values[:, self.ch_of[k]])
-            p_k = self.p_link
-        out = {k: (r_k, p_k)}
+            rot = (self.chart * Rotation.from_rotvec(values[:, 3:6])).as_matrix()
+            return {0: (rot, values[:, 0:3])}
+        r_k = self.r_par @ _axis_rotations(values[:, self.ch_of[k]])
+        out = {k: (r_k, self.p_link)}
         for j in self.free_links[1:]:
             # children hang at a fixed offset in the link's frame (link frames carry no
             # rotation at rest), turned by their own three hinges
             out[j] = (
                 r_k @ _axis_rotations(values[:, self.ch_of[j]]),
-                p_k + r_k @ self.offsets[j],
+                self.p_link + r_k @ self.offsets[j],
             )
         return out
 
@@ -579,12 +577,12 @@ class LinkProblem:
 
     def _qpos_with(self, values: np.ndarray) -> np.ndarray:
         q = self.qpos.copy()
-        hinges = self.ch >= 6
         if self.link == 0:
             q[:, 0:3] = values[:, 0:3]
             quat = (self.chart * Rotation.from_rotvec(values[:, 3:6])).as_quat(scalar_first=True)
             q[:, 3:7] = quat * np.where(quat[:, :1] < 0, -1.0, 1.0)
-        q[:, self.ch[hinges] + 1] = values[:, hinges]  # qpos index = dof index + 1
+        else:
+            q[:, self.ch + 1] = values  # qpos index = dof index + 1 past the root
         return q
 
     def _torque_values(self, values: np.ndarray) -> np.ndarray:
@@ -700,10 +698,11 @@ class LinkProblem:
         about +-10 degrees wide); between keyframes 15 frames apart a knee can be 60
         degrees off. With the keyframe template, the image terms of frame f depend on
         frame f's pose only, so one evaluation per trial shift scores that shift for
-        every frame at once. Shifts of the link's flexion channel (each rotation channel
-        of the root, twice round) on a grid of ``search_deg`` in ``search_step_deg``
-        steps are scored on the link's own surface (its children are still at the
-        spline and would pull it their way); the path of shifts that minimises the
+        every frame at once. Shifts of the link's flexion channel across its anatomical
+        range (the root: its position across the optical axis, then each rotation
+        channel, twice round; see :meth:`_search_shifts`) are scored on the link's own
+        surface (its children are still at the spline and would pull it their way; the
+        root: on the trunk's); the path of shifts that minimises the
         per-frame costs plus ``search_smooth`` times the squared change of shift from
         frame to frame (per 10 degrees, costs in units of their mean), with no shift at
         the keyframes, is found by dynamic programming (Viterbi). The control values
@@ -721,7 +720,6 @@ class LinkProblem:
         target = values.copy()
         sl = self.ch_of[self.link]
         only = None if self.link == 0 else self.link  # the root: the whole trunk
-        margin = np.deg2rad(5.0)
         # each move: (the change of the channel values per unit of shift, its channel)
         moves: list[tuple[np.ndarray, int | None]] = []
         if self.link == 0:
@@ -736,7 +734,7 @@ class LinkProblem:
             # shifts of the sideways and twist hinges found this way mostly mimic it
             moves = [(np.eye(nch)[sl.start + 1], sl.start + 1)]
         for direction, c in moves:
-            shifts, allowed, unit = self._search_shifts(target, c, margin)
+            shifts, allowed, unit = self._search_shifts(target, c)
             table = np.full((len(shifts), self.n_frames), np.inf)
             for i, d in enumerate(shifts):
                 vt = target.copy()
@@ -755,12 +753,13 @@ class LinkProblem:
         xm[:, cols] = np.linalg.solve(a, rhs)
         return xm.ravel()
 
-    def _search_shifts(self, values: np.ndarray, c: int | None,
-                       margin: float) -> tuple[np.ndarray, np.ndarray, float]:  # fmt: skip
+    def _search_shifts(
+        self, values: np.ndarray, c: int | None
+    ) -> tuple[np.ndarray, np.ndarray, float]:
         """The shifts the search tries along one move, where each is allowed, its unit.
 
         - A hinge (channel ``c`` of a link): every shift (rad) that takes some frame
-          anywhere in the anatomical range (plus ``margin``), up to ``search_deg`` (a
+          anywhere in the anatomical range (plus 5 degrees), up to ``search_deg`` (a
           run's knee can be 100 degrees off the spline); a shift is allowed in a frame
           where it lands in the range; the smoothness penalty is per 10 degrees.
         - The root's rotation (``c`` in 3..5): up to ``search_root_deg`` either way,
@@ -787,7 +786,7 @@ class LinkProblem:
         step = np.deg2rad(self.s.search_step_deg)
         limit = np.deg2rad(self.s.search_deg)
         lo, hi = np.deg2rad(joint_range_deg(DOF_NAMES[self.ch[c]]))
-        lo, hi = lo - margin, hi + margin
+        lo, hi = lo - _RANGE_MARGIN, hi + _RANGE_MARGIN
         down = min(limit, max(0.0, float(current.max()) - lo))
         up = min(limit, max(0.0, hi - float(current.min())))
         shifts = np.concatenate([-np.arange(step, down + 1e-9, step)[::-1], [0.0],
