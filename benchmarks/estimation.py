@@ -167,19 +167,20 @@ def main(argv: list[str] | None = None) -> int:
                 results.append(
                     {"clip": name, "frames": motion.n_frames, "every": k, "noise_deg": s, **r}
                 )
-    head = "| clip | frames | every | noise deg | " + " | ".join(f"{m} deg" for m in methods)
-    head += " | " + " | ".join(f"{m} s/frame" for m in methods if m != "spline")
-    head += " | " + " | ".join(f"{m} occluded deg" for m in methods)
-    head += " | " + " | ".join(f"{m} joints mm" for m in methods) + " |"
-    print(head)
-    print("|" + "---|" * (head.count("|") - 1))
+    # (header word, methods, cell) for each group of columns; "-" where a method did not run
+    columns = [
+        ("deg", methods, lambda x: f"{x['hinge_deg']:.2f}"),
+        ("s/frame", [m for m in methods if m != "spline"], lambda x: f"{x['s_per_frame']:.2f}"),
+        ("occluded deg", methods, lambda x: f"{x['occluded_deg']:.2f} ({x['occluded_pairs']})"),
+        ("joints mm", methods, lambda x: f"{x['mpjpe_mm']:.1f}"),
+    ]
+    head = ["clip", "frames", "every", "noise deg"]
+    head += [f"{m} {word}" for word, ms, _ in columns for m in ms]
+    print("| " + " | ".join(head) + " |")
+    print("|" + "---|" * len(head))
     for r in results:
         cells = [r["clip"], str(r["frames"]), str(r["every"]), f"{r['noise_deg']:g}"]
-        cells += [f"{r[m]['hinge_deg']:.2f}" if m in r else "-" for m in methods]
-        cells += [f"{r[m]['s_per_frame']:.2f}" if m in r else "-" for m in methods if m != "spline"]
-        cells += [f"{r[m]['occluded_deg']:.2f} ({r[m]['occluded_pairs']})" if m in r else "-"
-                  for m in methods]  # fmt: skip
-        cells += [f"{r[m]['mpjpe_mm']:.1f}" if m in r else "-" for m in methods]
+        cells += [cell(r[m]) if m in r else "-" for _, ms, cell in columns for m in ms]
         print("| " + " | ".join(cells) + " |")
     if args.json:
         Path(args.json).write_text(json.dumps(results, indent=1))
