@@ -14,6 +14,7 @@ from bodymodel.camera import Camera
 from bodymodel.kinematics import link_poses
 from bodymodel.render import BodyRenderer
 from bodymodel.skeleton import LINK_NAMES
+from estimation.link_problem import _axis_rotations
 from estimation.occlusion import (
     DepthCache,
     descendants,
@@ -22,7 +23,6 @@ from estimation.occlusion import (
     visible_fractions,
     world_samples,
 )
-from estimation.optimizer import _axis_rotations
 
 
 def test_samples_lie_on_the_cylinders() -> None:

@@ -1,0 +1,176 @@
+"""How to estimate and what comes back: the settings and the result types.
+
+- :class:`EstimateSettings`: every choice of the method (weights, the search's ranges
+  in degrees and metres, sample counts, blur in pixels), frozen and checked on creation.
+- :class:`LinkReport`: one link's solve (objective before and after, evaluations,
+  seconds, each term's share).
+- :class:`EstimateResult`: the (F, 37) estimate, the (F, 37) spline it started from and
+  the per-link reports.
+
+``METHODS`` and ``OPTIMIZERS`` name the allowed ``method`` and ``optimizer``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from bodymodel.errors import InputError
+from estimation import costs
+
+METHODS = ("spline", "luminance", "patent")
+OPTIMIZERS = ("scipy", "nlopt")
+
+
+@dataclass(frozen=True)
+class EstimateSettings:
+    """How to estimate (defaults chosen on the benchmark, see README).
+
+    Attributes:
+        method: ``spline`` (the initial estimate alone), ``luminance`` (alpha = 0) or
+            ``patent`` (torque plus luminance).
+        luminance: ``pixel`` or ``region`` (eq. 14's two forms).
+        reference: for ``pixel``: ``keyframe`` (template at the bracketing keyframes),
+            ``previous`` (frame f-1) or ``both``.
+        optimizer: ``scipy`` (least_squares, trf) or ``nlopt`` (BOBYQA).
+        fixed_base: the patent's fixed base for the torques.
+        alpha: weight of the torque term (its share at the start of a solve).
+        beta: weight of the luminance term (its share at the start).
+        silhouette: weight of the silhouette term (cost of a subtree entirely off the
+            silhouette, in the units where the luminance term starts at ``beta``).
+        prior: strength of the sensitivity-weighted prior towards the spline.
+        depth_prior: weight of the root depth prior (cost of a 2 cm mean depth drift).
+        narrow_range_deg: hinges whose anatomical range is at most this wide (knee and
+            elbow sideways tilt) get the full prior whatever the image says.
+        knot_step: largest knot spacing after subdivision (frames).
+        max_iter: iterations (function evaluations) per link solve.
+        passes: sweeps over all levels.
+        max_samples: surface samples per subtree in one link's solve.
+        blur_px: Gaussian blur of the frames (pixels, sigma) for smoother costs.
+        coarse_blur_px: blur of a first, coarse solve of each link (0: none), whose
+            silhouette term also reaches three times further.
+        min_cos: drop samples seen at a grazing angle (normal to camera cosine below
+            this): their pixels mix the link with what lies behind it.
+        move_px: re-render a frame when its pose moved this far on the image (pixels).
+        search: before the local solve, search shifts of the flexion (the root's
+            rotation) frame by frame and fit the spline to a smooth path through the
+            best (see :func:`estimation.search.search`).
+        search_deg: the largest shift searched (deg), within the hinge's anatomical
+            range.
+        search_root_deg: the largest shift of the root's rotation searched (deg).
+        search_root_m: the largest shift of the root's position searched (m), across
+            the optical axis.
+        search_step_deg: the grid step of the search (deg; 0.35 times for the root).
+        search_smooth: weight of the path's smoothness in the search (per 10 deg).
+        subtree: fit a link from its whole subtree's surface (the links it carries, at
+            their current relative pose) instead of its own (the root: from the trunk
+            either way).
+        joint_children: move the joints of the links hanging from a link in its solve
+            too (their result is only the start of their own level's solve), so that a
+            child that is still at the spline does not drag its parent.
+        free_keys: let keyframe values move (with a prior of ``key_sigma_deg``) when the
+            keyframes are not trusted; by default they stay exactly as given.
+        key_sigma_deg: standard deviation of that prior (deg; cm for root positions).
+        seed: seed of the sample subsets (and nlopt), so that runs repeat exactly.
+    """
+
+    method: str = "patent"
+    luminance: str = "pixel"
+    reference: str = "keyframe"
+    optimizer: str = "scipy"
+    fixed_base: bool = False
+    alpha: float = 0.2
+    beta: float = 1.0
+    silhouette: float = 0.5
+    prior: float = 0.5
+    depth_prior: float = 1.0
+    narrow_range_deg: float = 40.0
+    knot_step: int = 5
+    max_iter: int = 10
+    passes: int = 1
+    max_samples: int = 500
+    blur_px: float = 1.0
+    coarse_blur_px: float = 0.0
+    min_cos: float = 0.35
+    move_px: float = 1.0
+    search: bool = True
+    search_deg: float = 150.0
+    search_root_deg: float = 24.5
+    search_root_m: float = 0.15
+    search_step_deg: float = 5.0
+    search_smooth: float = 0.1
+    subtree: bool = False
+    joint_children: bool = False
+    free_keys: bool = False
+    key_sigma_deg: float = 3.0
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        checks = (("method", METHODS), ("luminance", costs.LUMINANCE_FORMS),
+                  ("reference", costs.REFERENCES), ("optimizer", OPTIMIZERS))  # fmt: skip
+        for name, allowed in checks:
+            if getattr(self, name) not in allowed:
+                raise InputError(
+                    f"{name} must be one of {', '.join(allowed)}, got {getattr(self, name)!r}"
+                )
+        for name in ("alpha", "beta", "silhouette", "prior", "depth_prior", "blur_px",
+                     "coarse_blur_px", "move_px", "search_deg", "search_root_deg",
+                     "search_root_m", "search_smooth"):  # fmt: skip
+            v = getattr(self, name)
+            if not (np.isfinite(v) and v >= 0):
+                raise InputError(f"{name} must be a number >= 0, got {v}")
+        if not (np.isfinite(self.search_step_deg) and self.search_step_deg > 0):
+            raise InputError(f"search_step_deg must be > 0, got {self.search_step_deg}")
+        if self.knot_step < 1 or self.max_iter < 1 or self.passes < 1 or self.max_samples < 10:
+            raise InputError("knot_step, max_iter, passes must be >= 1 and max_samples >= 10")
+
+
+@dataclass
+class LinkReport:
+    """One link's solve: objective before and after, evaluations, seconds."""
+
+    level: int
+    link: str
+    cost_before: float
+    cost_after: float
+    evaluations: int
+    seconds: float
+    params: int
+    terms_before: dict[str, float] = field(default_factory=dict)
+    terms_after: dict[str, float] = field(default_factory=dict)
+
+
+@dataclass
+class EstimateResult:
+    """The estimate and how it was reached.
+
+    Attributes:
+        qpos: (F, 37) poses of the estimated frames.
+        spline_qpos: (F, 37) the initial spline estimate.
+        links: per-link reports in solve order.
+        seconds: wall time of the whole estimate (s).
+        renders: depth/mask renders made.
+    """
+
+    qpos: np.ndarray
+    spline_qpos: np.ndarray
+    links: list[LinkReport]
+    seconds: float
+    renders: int
+    settings: EstimateSettings
+
+    def report(self) -> dict:
+        """JSON-ready report: per level and link, cost before and after, evaluations, seconds."""
+        levels: dict[str, list] = {}
+        for r in self.links:
+            levels.setdefault(str(r.level), []).append(asdict(r))
+        n = len(self.qpos)
+        return {
+            "settings": asdict(self.settings),
+            "frames": n,
+            "seconds": self.seconds,
+            "seconds_per_frame": self.seconds / max(n, 1),
+            "renders": self.renders,
+            "levels": levels,
+        }

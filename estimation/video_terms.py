@@ -1,0 +1,72 @@
+"""What every link solve shares: the video's frames and what is derived from them once.
+
+:class:`VideoTerms` holds
+
+- ``images``: (F, H, W) float32 luminance by Gaussian blur sigma (pixels; 0.0 is the
+  raw video, plus ``blur_px`` and ``coarse_blur_px``, coarse to fine as on a pyramid);
+- ``dist``: (F, H, W) float32 distance (pixels) to the person's silhouette (what
+  differs from the median frame of a fixed camera), 0 inside it;
+- ``samples``: the surface samples of each link (:func:`estimation.occlusion.surface_samples`);
+- ``cache``: the depth and masks of the current estimate
+  (:class:`~estimation.occlusion.DepthCache`, re-rendered only where a pose moved by
+  more than ``move_px`` pixels).
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from bodymodel.body import Body
+from bodymodel.camera import Camera
+from bodymodel.errors import InputError
+from bodymodel.render import BodyRenderer
+from estimation.occlusion import DepthCache, sample_pixels, surface_samples
+from estimation.settings import EstimateSettings
+
+
+class VideoTerms:
+    """What every link solve shares: frames, silhouette distances, samples, the cache."""
+
+    def __init__(self, body: Body, camera: Camera, frames: np.ndarray, settings: EstimateSettings,
+                 renderer: BodyRenderer) -> None:  # fmt: skip
+        self.body = body
+        self.camera = camera
+        f, h, w = frames.shape
+        if (w, h) != camera.size:
+            raise InputError(
+                f"the camera is {camera.width}x{camera.height} but the video is {w}x{h}"
+            )
+        raw = np.asarray(frames, dtype=np.float32)
+        # blurred copies by sigma (pixels): coarse to fine, as on an image pyramid
+        self.images: dict[float, np.ndarray] = {}
+        for sigma in {settings.blur_px, settings.coarse_blur_px} - {0.0}:
+            self.images[sigma] = np.stack([cv2.GaussianBlur(im, (0, 0), sigma) for im in raw])
+        self.images[0.0] = raw
+        # the person's silhouette: what differs from the median frame (a fixed camera)
+        step = max(1, f // 60)
+        background = np.median(raw[::step], axis=0)
+        diff = np.abs(
+            cv2.GaussianBlur(raw.reshape(f * h, w), (0, 0), 1.0).reshape(f, h, w) - background
+        )
+        self.dist = np.empty((f, h, w), np.float32)
+        kernel = np.ones((3, 3), np.uint8)
+        for i in range(f):
+            fg = cv2.morphologyEx((diff[i] > 0.04).astype(np.uint8), cv2.MORPH_OPEN, kernel)
+            if fg.any():
+                self.dist[i] = cv2.distanceTransform(1 - fg, cv2.DIST_L2, 3)
+            else:
+                self.dist[i] = 0.0  # no silhouette found: the term says nothing
+        self.samples = surface_samples(body)
+        self.cache = DepthCache(renderer, body, settings.move_px)
+        self.rng_seed = settings.seed
+
+    def silhouette_distance(self, uv: np.ndarray) -> np.ndarray:
+        """(F, N) distance (pixels) of projections to the silhouette, outside the image too."""
+        h, w = self.camera.height, self.camera.width
+        u = np.nan_to_num(uv[..., 0], nan=-1e3)
+        v = np.nan_to_num(uv[..., 1], nan=-1e3)
+        outside = np.hypot(np.maximum(0, -u) + np.maximum(0, u - (w - 1)),
+                           np.maximum(0, -v) + np.maximum(0, v - (h - 1)))  # fmt: skip
+        inside = sample_pixels(self.dist, np.stack([u, v], -1))
+        return inside + outside
