@@ -3,9 +3,9 @@
 :class:`LinkProblem` holds, for the link being fitted and the frames 0 .. F-1,
 
 - the model: the link's (nr * nch,) control values ``x`` (nr control rows that move,
-  nch channels: 6 for the root, position in m and rotation vector in rad about the
-  spline's chart; 3 hinge angles in rad for any other link) give (F, nch) channel
-  values, the link's world rotation and origin per frame, and the world positions of
+  nch channels: 6 for the root, position in m and a rotation correction vector in
+  rad relative to the spline's own orientation; 3 hinge angles in rad for any other
+  link) give (F, nch) channel values, the link's world rotation and origin per frame, and the world positions of
   its surface samples (held in the link's frame);
 - the residuals (see :mod:`estimation.costs`): luminance (``beta``), silhouette
   (samples that fall off the person's silhouette or out of the image pay their
@@ -40,7 +40,7 @@ from estimation.occlusion import SurfaceSamples, descendants, sample_pixels, vis
 from estimation.prior import prior_weights
 from estimation.search import search as coarse_search
 from estimation.settings import EstimateSettings
-from estimation.splines import MotionSpline
+from estimation.splines import MotionSpline, continuous_quaternions
 from estimation.video_terms import VideoTerms
 
 _SIL_CAP_PX = 5.0
@@ -119,7 +119,7 @@ class LinkProblem:
         self.base = basis @ control[:, self.ch] - self.bf @ control[np.ix_(self.rows, self.ch)]
         self.qpos = ms.qpos(self.frames)
         pos, rot = link_poses(body, self.qpos)
-        self.chart = Rotation.from_quat(ms.chart, scalar_first=True)
+        self.base_rot = ms.base_rotation(self.frames)
         lk = LINKS[link]
         if lk.parent is not None:
             par = LINK_NAMES.index(lk.parent)
@@ -222,7 +222,7 @@ class LinkProblem:
         """World (F, 3, 3) rotation and (F, 3) origin of each free link."""
         k = self.link
         if k == 0:
-            rot = (self.chart * Rotation.from_rotvec(values[:, 3:6])).as_matrix()
+            rot = (self.base_rot * Rotation.from_rotvec(values[:, 3:6])).as_matrix()
             return {0: (rot, values[:, 0:3])}
         r_k = self.r_par @ _axis_rotations(values[:, self.ch_of[k]])
         out = {k: (r_k, self.p_link)}
@@ -304,8 +304,8 @@ class LinkProblem:
         q = self.qpos.copy()
         if self.link == 0:
             q[:, 0:3] = values[:, 0:3]
-            quat = (self.chart * Rotation.from_rotvec(values[:, 3:6])).as_quat(scalar_first=True)
-            q[:, 3:7] = quat * np.where(quat[:, :1] < 0, -1.0, 1.0)
+            rot = self.base_rot * Rotation.from_rotvec(values[:, 3:6])
+            q[:, 3:7] = continuous_quaternions(rot.as_quat(scalar_first=True))
         else:
             q[:, self.ch + 1] = values  # qpos index = dof index + 1 past the root
         return q

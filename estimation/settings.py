@@ -18,6 +18,7 @@ import numpy as np
 
 from bodymodel.errors import InputError
 from estimation import costs
+from estimation.self_check import SelfCheck
 
 METHODS = ("spline", "luminance", "patent")
 OPTIMIZERS = ("scipy", "nlopt")
@@ -72,6 +73,9 @@ class EstimateSettings:
         free_keys: let keyframe values move (with a prior of ``key_sigma_deg``) when the
             keyframes are not trusted; by default they stay exactly as given.
         key_sigma_deg: standard deviation of that prior (deg; cm for root positions).
+        self_check: hold out inner keyframes in two folds, estimate without them, and
+            choose per link how far to trust the image from the error at the held-out
+            frames (:mod:`estimation.self_check`); about three times the work.
         seed: seed of the sample subsets (and nlopt), so that runs repeat exactly.
     """
 
@@ -104,6 +108,7 @@ class EstimateSettings:
     joint_children: bool = False
     free_keys: bool = False
     key_sigma_deg: float = 3.0
+    self_check: bool = True
     seed: int = 0
 
     def __post_init__(self) -> None:
@@ -128,7 +133,11 @@ class EstimateSettings:
 
 @dataclass
 class LinkReport:
-    """One link's solve: objective before and after, evaluations, seconds."""
+    """One link's solve: objective before and after, evaluations, seconds.
+
+    ``trust`` is the weight the self-check gave the image (0: the link kept its start,
+    no solve; 1: the solve's result; between: a blend of the two).
+    """
 
     level: int
     link: str
@@ -139,6 +148,7 @@ class LinkReport:
     params: int
     terms_before: dict[str, float] = field(default_factory=dict)
     terms_after: dict[str, float] = field(default_factory=dict)
+    trust: float = 1.0
 
 
 @dataclass
@@ -151,6 +161,8 @@ class EstimateResult:
         links: per-link reports in solve order.
         seconds: wall time of the whole estimate (s).
         renders: depth/mask renders made.
+        settings: the settings used.
+        self_check: what the held-out keyframes said (None without the self-check).
     """
 
     qpos: np.ndarray
@@ -159,6 +171,7 @@ class EstimateResult:
     seconds: float
     renders: int
     settings: EstimateSettings
+    self_check: SelfCheck | None = None
 
     def report(self) -> dict:
         """JSON-ready report: per level and link, cost before and after, evaluations, seconds."""
@@ -173,4 +186,5 @@ class EstimateResult:
             "seconds_per_frame": self.seconds / max(n, 1),
             "renders": self.renders,
             "levels": levels,
+            "self_check": None if self.self_check is None else self.self_check.to_json(),
         }

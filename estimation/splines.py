@@ -17,12 +17,15 @@ The curve is linear in its control values: ``q(frames) = B @ P`` with ``B`` a ba
 the optimiser's Jacobian sparse: a control value only touches the frames of the one or two
 segments it belongs to.
 
-Root orientation: the three rotation channels are the rotation vector of the pelvis
-relative to a chart centre ``R_c`` (the mean of the keyframe rotations):
-``R(t) = R_c exp([v(t)]_x)``. Interpolating ``v`` is smooth and free of Euler-angle jumps
-as long as the clip stays within the chart (rotations within 150 degrees of ``R_c``; a
-clip that turns further is split into several estimates, see
-:func:`check_rotation_chart`).
+Root orientation, any heading: the spline's own orientation ``R_b(t)`` is a rotation
+spline through the keyframe orientations (:class:`scipy.spatial.transform.RotationSpline`,
+cubic in the rotation vector of each step between keys, with continuous angular rate
+and acceleration), and the three rotation channels are a correction ``v(t)`` relative to
+it in the pelvis frame: ``R(t) = R_b(t) exp([v(t)]_x)``. ``v`` is zero at the keyframes
+and everywhere on the initial estimate, so the optimiser moves a small vector whatever the
+heading: spins through 720 degrees, cartwheels and rolls are as smooth to estimate as a
+walk. Consecutive keyframes must be less than 180 degrees of rotation apart (between
+them the spline takes the short way round, as any interpolation of poses must).
 """
 
 from __future__ import annotations
@@ -30,16 +33,16 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.spatial.transform import Rotation
+from scipy.spatial.transform import Rotation, RotationSpline
 
 from bodymodel.arrays import readonly
 from bodymodel.errors import InputError
 from bodymodel.skeleton import NQ, NV
 
-CHART_LIMIT_RAD = np.deg2rad(150.0)
 N_CHANNELS = NV
-"""Channels of a motion spline: root position (3, m), root rotation vector (3, rad),
-30 hinges (rad): the order of ``DOF_NAMES``."""
+"""Channels of a motion spline: root position (3, m), root rotation correction (3, rad, a
+rotation vector in the pelvis frame relative to the spline's own orientation), 30 hinges
+(rad): the order of ``DOF_NAMES``."""
 
 
 def hermite_tangents(knots: np.ndarray, values: np.ndarray) -> np.ndarray:
@@ -228,37 +231,56 @@ class BezierSpline:
         return out
 
 
-def check_rotation_chart(rotvecs: np.ndarray) -> None:
-    """Raise when root rotations leave the rotation-vector chart (150 deg from its centre)."""
-    norms = np.linalg.norm(np.asarray(rotvecs), axis=-1)
-    if norms.size and norms.max() > CHART_LIMIT_RAD:
-        raise InputError(
-            f"the root turns {np.degrees(norms.max()):.0f} degrees from the mean keyframe "
-            "orientation (at most 150 are supported): split the clip into shorter estimates"
-        )
+def continuous_quaternions(quat: np.ndarray) -> np.ndarray:
+    """(F, 4) the same rotations with signs chosen so that neighbours lie on one hemisphere.
+
+    A quaternion and its negative are one rotation; keeping consecutive frames on the same
+    side makes every difference between them take the short way, through any number of
+    turns (one global sign would flip wherever ``w`` crosses zero, twice per turn).
+    """
+    q = np.array(quat, dtype=np.float64, copy=True)
+    if len(q) > 1:
+        flips = np.einsum("ij,ij->i", q[1:], q[:-1]) < 0
+        sign = np.cumprod(np.where(flips, -1.0, 1.0))
+        q[1:] *= sign[:, None]
+    if len(q) and q[0, 0] < 0:
+        q *= -1.0
+    return q
 
 
 @dataclass(frozen=True)
 class MotionSpline:
-    """A whole-body motion as one 36-channel Bezier spline plus the root rotation chart.
+    """A whole-body motion as one 36-channel Bezier spline on a rotation spline of the root.
 
-    Channels follow ``DOF_NAMES``: root position (m), root rotation vector relative to
-    ``chart`` (rad), 30 hinge angles (rad), so channel i is dof i of the model.
+    Channels follow ``DOF_NAMES``: root position (m), root rotation correction relative
+    to the base orientation (rad), 30 hinge angles (rad), so channel i is dof i of the
+    model.
 
     Attributes:
         spline: the (3n+1, 36) Bezier spline over frame numbers.
-        chart: (4,) unit quaternion w x y z, the centre ``R_c`` of the rotation chart.
+        base_frames: (K,) frame numbers of the base orientation's keys.
+        base_quat: (K, 4) unit quaternions w x y z at those frames: the root's base
+            orientation ``R_b`` is the rotation spline through them.
     """
 
     spline: BezierSpline
-    chart: np.ndarray = field(repr=False)
+    base_frames: np.ndarray = field(repr=False)
+    base_quat: np.ndarray = field(repr=False)
 
     def __post_init__(self) -> None:
         if self.spline.n_channels != N_CHANNELS:
             raise InputError(f"a motion spline needs {N_CHANNELS} channels")
-        object.__setattr__(
-            self, "chart", readonly(np.asarray(self.chart) / np.linalg.norm(self.chart))
-        )
+        t = np.asarray(self.base_frames, dtype=np.float64)
+        q = np.asarray(self.base_quat, dtype=np.float64)
+        if t.ndim != 1 or len(t) < 2 or np.any(np.diff(t) <= 0) or q.shape != (len(t), 4):
+            raise InputError(
+                "the base orientation needs (K,) increasing frames and (K, 4) quaternions"
+            )
+        q = q / np.linalg.norm(q, axis=1, keepdims=True)
+        object.__setattr__(self, "base_frames", readonly(t))
+        object.__setattr__(self, "base_quat", readonly(q))
+        base = RotationSpline(t, Rotation.from_quat(q, scalar_first=True))
+        object.__setattr__(self, "_base", base)
 
     @classmethod
     def from_keyframes(cls, frames: np.ndarray, qpos: np.ndarray) -> MotionSpline:
@@ -273,38 +295,38 @@ class MotionSpline:
             raise InputError(
                 "an estimate needs at least two keyframes (the first and the last frame)"
             )
-        rots = Rotation.from_quat(qpos[:, 3:7], scalar_first=True)
-        centre = rots.mean()
-        rv = (centre.inv() * rots).as_rotvec()
-        check_rotation_chart(rv)
-        values = np.hstack([qpos[:, 0:3], rv, qpos[:, 7:]])
-        return cls(BezierSpline.hermite(frames, values), centre.as_quat(scalar_first=True))
+        values = np.hstack([qpos[:, 0:3], np.zeros((len(qpos), 3)), qpos[:, 7:]])
+        return cls(BezierSpline.hermite(frames, values), np.asarray(frames), qpos[:, 3:7])
 
-    def values_to_qpos(self, values: np.ndarray) -> np.ndarray:
-        """(F, 37) qpos from (F, 36) channel values."""
+    def base_rotation(self, frames: np.ndarray) -> Rotation:
+        """The spline's own root orientation ``R_b`` at frame numbers (F,)."""
+        f = np.clip(np.asarray(frames, dtype=np.float64), self.base_frames[0], self.base_frames[-1])
+        return self._base(f)  # type: ignore[attr-defined]
+
+    def values_to_qpos(self, values: np.ndarray, frames: np.ndarray) -> np.ndarray:
+        """(F, 37) qpos from (F, 36) channel values at frame numbers (F,)."""
         v = np.atleast_2d(values)
         q = np.empty((len(v), NQ))
         q[:, 0:3] = v[:, 0:3]
-        rot = Rotation.from_quat(self.chart, scalar_first=True) * Rotation.from_rotvec(v[:, 3:6])
-        q[:, 3:7] = rot.as_quat(scalar_first=True)
-        # one sign for the whole clip, so that quaternion differences take the short way
-        q[:, 3:7] *= np.where(q[:, 3:4] < 0, -1.0, 1.0)
+        rot = self.base_rotation(frames) * Rotation.from_rotvec(v[:, 3:6])
+        q[:, 3:7] = continuous_quaternions(rot.as_quat(scalar_first=True))
         q[:, 7:] = v[:, 6:]
         return q
 
-    def qpos_to_values(self, qpos: np.ndarray) -> np.ndarray:
-        """(F, 36) channel values of poses (F, 37) (the inverse of :meth:`values_to_qpos`)."""
+    def qpos_to_values(self, qpos: np.ndarray, frames: np.ndarray) -> np.ndarray:
+        """(F, 36) channel values of poses (F, 37) at frame numbers (F,) (the inverse of
+        :meth:`values_to_qpos`)."""
         q = np.atleast_2d(qpos)
-        chart = Rotation.from_quat(self.chart, scalar_first=True)
-        rv = (chart.inv() * Rotation.from_quat(q[:, 3:7], scalar_first=True)).as_rotvec()
+        rot = Rotation.from_quat(q[:, 3:7], scalar_first=True)
+        rv = (self.base_rotation(frames).inv() * rot).as_rotvec()
         return np.hstack([q[:, 0:3], rv, q[:, 7:]])
 
     def qpos(self, frames: np.ndarray) -> np.ndarray:
         """(F, 37) poses at frame numbers (F,)."""
-        return self.values_to_qpos(self.spline.evaluate(frames))
+        return self.values_to_qpos(self.spline.evaluate(frames), frames)
 
     def with_spline(self, spline: BezierSpline) -> MotionSpline:
-        return MotionSpline(spline, self.chart)
+        return MotionSpline(spline, self.base_frames, self.base_quat)
 
     def subdivide_every(self, step: float) -> MotionSpline:
         return self.with_spline(self.spline.subdivide_every(step))

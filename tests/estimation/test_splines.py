@@ -75,13 +75,27 @@ def test_root_orientation_interpolates_on_rotations_without_euler_jumps() -> Non
     assert step.max() < 3.0  # 35 degrees over 20 frames, never the long way round
 
 
-def test_rotation_chart_limit_is_an_input_error() -> None:
-    q = np.zeros((3, 37))
-    q[:, 3:7] = Rotation.from_euler("z", [[0], [120], [240]], degrees=True).as_quat(
-        scalar_first=True
-    )
-    with pytest.raises(InputError, match="150"):
-        MotionSpline.from_keyframes(np.array([0, 10, 20]), q)
+@pytest.mark.parametrize("axis", [(0.0, 0.0, 1.0), (1.0, 0.0, 0.0)], ids=["spin", "cartwheel"])
+def test_root_turns_through_720_degrees(axis: tuple[float, float, float]) -> None:
+    # a spin about the vertical and a cartwheel-like roll about the forward axis, 720 deg
+    # in 120 frames with a keyframe every 15 (90 deg apart): the spline follows the true
+    # turn at every frame, whatever the heading, and the quaternions stay continuous
+    frames = np.arange(0, 121, 15)
+    n = np.asarray(axis)
+    truth = Rotation.from_rotvec(np.outer(np.linspace(0, 4 * np.pi, 121), n))
+    tilt = Rotation.from_euler("y", 0.2)  # off the principal axes
+    rots = tilt * truth
+    q = np.zeros((len(frames), 37))
+    q[:, 3:7] = rots[frames].as_quat(scalar_first=True)
+    ms = MotionSpline.from_keyframes(frames, q)
+    out = ms.qpos(np.arange(121))
+    err = np.degrees((Rotation.from_quat(out[:, 3:7], scalar_first=True) * rots.inv()).magnitude())
+    assert err.max() < 0.5
+    assert np.einsum("ij,ij->i", out[1:, 3:7], out[:-1, 3:7]).min() > 0.99
+    values = ms.qpos_to_values(out, np.arange(121))
+    assert np.abs(values[:, 3:6]).max() < 1e-9  # the correction is zero on the spline
+    back = ms.values_to_qpos(values, np.arange(121))
+    assert np.allclose(back, out, atol=1e-12)
 
 
 def test_needs_two_keyframes() -> None:

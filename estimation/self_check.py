@@ -1,0 +1,156 @@
+"""The self-check: how well the estimate does where the user knows the answer.
+
+The keyframes are the only truth a user has. The self-check holds some of them out,
+estimates without them and compares the result with them at the held-out frames:
+
+- **Folds.** The inner keyframes (not the first, not the last: an estimate must start
+  and end on one) are split in two alternating folds, so each is held out exactly once;
+  with fewer than three keyframes there is nothing to hold out and no check. Every fold
+  is estimated with the same settings as the real run, from the keyframes left in it.
+- **Trust per link.** After each link's solve, in every fold, the result is blended
+  with the link's start (the spline, given the links above it) at a few weights ``w``
+  (:data:`TRUST_WEIGHTS`: 0 keeps the spline, 1 takes the image's answer), and each
+  blend's error at the held-out frames is measured on that link's own degrees of
+  freedom (the three hinges of its joint; for the pelvis its orientation, with 1 cm of
+  position counted as 1 degree). The real run uses, for each link, the weight with the
+  least squared error summed over the folds. So where the image misleads (a different
+  motion behind the keyframes, a link the camera cannot see), the link stays at the
+  spline, and where it helps, it is used.
+- **Cross-fitted figures.** Each fold is continued with the weight that the *other*
+  fold's errors pick, and the figures reported are the folds' errors at their held-out
+  frames with those weights: the choice is never scored on the frames that made it, so
+  the refined figure is not flattered by the selection.
+- **Noisy keyframes.** A hand-set keyframe is a few degrees off, so a held-out keyframe
+  is a noisy measurement of the truth. The choice compares squared errors: noise that is
+  independent of the estimate adds the same variance to every candidate, so it shifts
+  all of them alike and leaves their differences unbiased. The reported figures (mean
+  absolute hinge error, deg) include that noise: with keyframes ``sigma`` degrees off
+  they cannot fall much below about ``0.8 sigma`` (the mean absolute value of the noise)
+  even for a perfect estimate.
+
+Held-out keyframes double the spacing of the keyframes that remain, so the self-check
+measures the method at twice the user's spacing: its figures are larger than the error
+of the real run. They rank spline and refinement, and they correlate with the real
+error (see the README's benchmark).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from bodymodel.dynamics import LINK_DOFS
+
+TRUST_WEIGHTS: tuple[float, ...] = (0.0, 0.5, 1.0)
+"""Blends of a link's refinement with its start that the self-check chooses from."""
+_CM_PER_DEG = 1.0  # the pelvis' position error: 1 cm counts as 1 degree
+
+
+def held_out_folds(n_keys: int) -> list[np.ndarray]:
+    """Indices (into the keyframes) held out in each fold: inner keys, alternating.
+
+    Args:
+        n_keys: the number of keyframes K.
+
+    Returns:
+        One (n,) int array per fold, each non-empty (none when K < 3): with K = 3 one
+        fold holds out the middle key; otherwise two folds, odd and even inner keys.
+    """
+    inner = np.arange(1, n_keys - 1)
+    folds = [inner[0::2], inner[1::2]]
+    return [f for f in folds if len(f)]
+
+
+def link_sq_errors(qpos: np.ndarray, truth: np.ndarray, link: int) -> np.ndarray:
+    """(F,) squared error of one link's own degrees of freedom (deg^2) per frame.
+
+    Args:
+        qpos: (F, 37) estimated poses.
+        truth: (F, 37) the held-out keyframe poses of the same frames.
+        link: index into ``LINK_NAMES``; the pelvis' error is its orientation angle plus
+            its position error (1 cm as 1 degree), the others' the sum over their three
+            hinges.
+    """
+    if link == 0:
+        rel = Rotation.from_quat(qpos[:, 3:7], scalar_first=True).inv() * Rotation.from_quat(
+            truth[:, 3:7], scalar_first=True
+        )
+        ang = np.degrees(rel.magnitude())
+        pos = 100.0 * np.linalg.norm(qpos[:, :3] - truth[:, :3], axis=1) / _CM_PER_DEG
+        return ang**2 + pos**2
+    cols = np.arange(LINK_DOFS[link].start, LINK_DOFS[link].stop) + 1  # qpos = dof + 1
+    return (np.degrees(qpos[:, cols] - truth[:, cols]) ** 2).sum(1)
+
+
+def hinge_abs_deg(qpos: np.ndarray, truth: np.ndarray) -> float:
+    """Mean absolute hinge error (deg) over the 30 hinges and the frames given."""
+    return float(np.degrees(np.abs(qpos[:, 7:] - truth[:, 7:])).mean())
+
+
+@dataclass(frozen=True)
+class LinkTrust:
+    """The self-check's choice for one link.
+
+    Attributes:
+        link: the link's name.
+        weight: the chosen blend (0: the spline, 1: the refinement).
+        sq_errors: summed squared error (deg^2) at the held-out frames per candidate
+            weight, over the folds (the order of :data:`TRUST_WEIGHTS`).
+    """
+
+    link: str
+    weight: float
+    sq_errors: tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class SelfCheck:
+    """What the self-check measured (see the module docstring).
+
+    Attributes:
+        held_out: number of held-out keyframes (over all folds).
+        folds: number of folds.
+        spline_deg: mean absolute hinge error (deg) of the spline through the remaining
+            keyframes, at the held-out frames.
+        refined_deg: the same for the estimate with each link's trust chosen by the other
+            fold (cross-fitted).
+        trust: per link, the weight the real run used and the errors behind it.
+        seconds: time spent on the folds (s).
+    """
+
+    held_out: int
+    folds: int
+    spline_deg: float
+    refined_deg: float
+    trust: tuple[LinkTrust, ...] = field(default=())
+    seconds: float = 0.0
+
+    def summary(self) -> str:
+        """The line the command prints."""
+        return (
+            f"self-check on {self.held_out} held-out keyframes: spline {self.spline_deg:.2f} deg, "
+            f"refined {self.refined_deg:.2f} deg"
+        )
+
+    def weights(self) -> dict[str, float]:
+        """The chosen weight of every link by name."""
+        return {t.link: t.weight for t in self.trust}
+
+    def to_json(self) -> dict:
+        d = asdict(self)
+        d["trust"] = {
+            t.link: {"weight": t.weight, "sq_errors": list(t.sq_errors)} for t in self.trust
+        }
+        return d
+
+
+def choose_weight(sq_errors: np.ndarray) -> float:
+    """The candidate weight with the least squared error (ties: the one nearest the spline).
+
+    Args:
+        sq_errors: (len(TRUST_WEIGHTS),) summed squared errors.
+    """
+    e = np.asarray(sq_errors, dtype=np.float64)
+    return float(TRUST_WEIGHTS[int(np.argmin(e))])  # argmin takes the first of equals
