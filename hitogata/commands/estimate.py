@@ -51,6 +51,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--passes", type=int, default=d.passes, help=f"sweeps over the levels (default {d.passes})"
     )
+    p.add_argument("--no-self-check", action="store_true",
+                   help="skip the self-check (inner keyframes held out in two folds to measure "
+                   "the estimate and choose per link how far to trust the image); about a third "
+                   "of the time")  # fmt: skip
     p.add_argument("--free-keys", action="store_true",
                    help="let keyframe values move (for hand-set keyframes a few degrees off)")  # fmt: skip
     p.add_argument("--scale", type=float, default=1.0,
@@ -86,7 +90,8 @@ def run(args: argparse.Namespace) -> int:
     settings = EstimateSettings(method=args.method, luminance=args.luminance, reference=args.reference,
                                 optimizer=args.optimizer, fixed_base=args.fixed_base, alpha=args.alpha,
                                 beta=args.beta, prior=args.prior, max_iter=args.iterations,
-                                passes=args.passes, free_keys=args.free_keys, seed=args.seed)  # fmt: skip
+                                passes=args.passes, free_keys=args.free_keys, seed=args.seed,
+                                self_check=not args.no_self_check)  # fmt: skip
     camera = Camera.load(args.camera)
     poses = load_poses(args.keyframes)
     with VideoReader(args.video, scale=args.scale) as video:
@@ -111,6 +116,10 @@ def run(args: argparse.Namespace) -> int:
                     key_frames=np.asarray(poses.frames, np.int64), method=np.str_(args.method))  # fmt: skip
     if report is not None:
         write_text(report, json.dumps(res.report(), indent=1) + "\n")
+    if res.self_check is not None:
+        print(res.self_check.summary())
+    elif settings.self_check and settings.method != "spline" and not args.quiet:
+        print("note: no self-check (it needs at least three keyframes)")
     print(f"wrote {out}: {motion.n_frames} frames by {args.method} in {res.seconds:.1f} s "
           f"({res.seconds / motion.n_frames:.2f} s per frame)")  # fmt: skip
     return 0

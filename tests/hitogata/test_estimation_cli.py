@@ -123,3 +123,36 @@ def test_synth_and_evaluate_errors(tmp_path: Path, capsys: pytest.CaptureFixture
     assert main(["synth", str(tmp_path / "missing.npz"), "--out", str(tmp_path / "o")]) == 2
     assert main(["evaluate", str(tmp_path / "a.npz"), str(tmp_path / "b.npz")]) == 2
     assert "file not found" in capsys.readouterr().err
+
+
+def test_self_check_is_printed_and_reported(
+    synth_dir: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    report = tmp_path / "r.json"
+    capsys.readouterr()
+    assert (
+        _estimate(synth_dir, tmp_path / "a.npz", "--iterations", "1", "--report", str(report)) == 0
+    )
+    line = [x for x in capsys.readouterr().out.splitlines() if x.startswith("self-check")]
+    # keyframes 0, 5, 10, 15: the two inner ones are held out, one per fold
+    assert line and line[0].startswith("self-check on 2 held-out keyframes: spline ")
+    check = json.loads(report.read_text())["self_check"]
+    assert check["held_out"] == 2 and check["folds"] == 2
+    assert set(check["trust"]) == {
+        "pelvis", "torso", "head", "upper_arm_l", "forearm_l", "upper_arm_r", "forearm_r",
+        "thigh_l", "shank_l", "thigh_r", "shank_r",
+    }  # fmt: skip
+    assert all(t["weight"] in (0.0, 0.5, 1.0) for t in check["trust"].values())
+    spline_deg = float(line[0].split("spline ")[1].split(" deg")[0])
+    assert abs(spline_deg - check["spline_deg"]) < 0.01
+    # the links the check kept at the spline were not solved
+    links = {
+        r["link"]: r for level in json.loads(report.read_text())["levels"].values() for r in level
+    }
+    for name, t in check["trust"].items():
+        assert (links[name]["evaluations"] == 0) == (t["weight"] == 0.0)
+    report2 = tmp_path / "r2.json"
+    assert _estimate(synth_dir, tmp_path / "b.npz", "--iterations", "1", "--no-self-check",
+                     "--report", str(report2)) == 0  # fmt: skip
+    assert json.loads(report2.read_text())["self_check"] is None
+    assert "self-check" not in capsys.readouterr().out
