@@ -404,16 +404,27 @@ class LinkProblem:
 
     def terms(self, x: np.ndarray) -> dict[str, float]:
         """Each term's share of the objective at ``x``."""
-        values = self._values(x)
+        out = self.data_terms(self._values(x))
+        pr = self.prior_w * (x - self.xs)
+        out["prior"] = float(pr @ pr)
+        return out
+
+    def data_terms(self, values: np.ndarray, torque_values: np.ndarray | None = None
+                   ) -> dict[str, float]:  # fmt: skip
+        """The data terms (luminance, silhouette, torque) at (F, nch) channel values.
+
+        Unlike :meth:`terms` this takes values per frame, so any motion can be scored,
+        the truth included (the priors need control values and are left out).
+        ``torque_values`` (default ``values``) are the values the torques are taken of.
+        """
         q = self._quantities(values)
         lum = self._lum_residuals(q)
         sil = self.sil_w * self._block_residuals(self.sil_block, q)
         out = {"luminance": float(lum @ lum), "silhouette": float(sil @ sil)}
         if self.torque_on:
-            tau = self.tau_scale * self._torque_values(values).ravel()
+            tv = values if torque_values is None else torque_values
+            tau = self.tau_scale * self._torque_values(tv).ravel()
             out["torque"] = float(tau @ tau)
-        pr = self.prior_w * (x - self.xs)
-        out["prior"] = float(pr @ pr)
         return out
 
     def search(self, x: np.ndarray) -> np.ndarray:
