@@ -266,6 +266,17 @@ def synthetic_walk(n_frames: int = 60, fps: float = 30.0, speed_mps: float = 1.0
     return Motion.from_qpos(q, fps, body.params)
 
 
+VIEWS: dict[str, tuple[float, float]] = {
+    "three-quarter": (35.0, 10.0),
+    "front": (0.0, 5.0),
+    "side": (90.0, 5.0),
+    "back": (180.0, 5.0),
+    "high": (35.0, 45.0),
+}
+"""Named viewpoints for :func:`framing_camera`: (azimuth, elevation) in deg. Azimuth 0
+is in front of a body facing +x, 90 its left side; ``three-quarter`` is the default."""
+
+
 def framing_camera(
     motion: Motion,
     width: int = 320,
@@ -279,9 +290,9 @@ def framing_camera(
 
     It looks at the middle of the pelvis path from ``azimuth_deg`` (0: in front of a body
     facing +x, 90: its left side, as :meth:`bodymodel.camera.Camera.orbit`) and
-    ``elevation_deg``; the distance is the smallest (to 1 cm) at which every joint centre
-    and segment end of every frame projects inside the image with a ``margin`` (fraction
-    of the size) to spare. The bigger the body in the image, the more pixels each link
+    ``elevation_deg`` (:data:`VIEWS` names a few pairs); the distance is the smallest
+    (to 1 cm) at which every joint centre and segment end of every frame projects inside
+    the image with a ``margin`` (fraction of the size) to spare. The bigger the body in the image, the more pixels each link
     has: at 320x240 a whole-path framing can leave a walker 70 pixels tall.
     """
     from bodymodel.kinematics import end_points, joint_centres

@@ -4,9 +4,18 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from bodymodel.errors import InputError
 from hitogata.cli import add_command
+
+if TYPE_CHECKING:
+    from bodymodel.motion import Motion
+
+PROCEDURAL_PREFIX = "procedural:"
+# the names, without importing the motion builders just to print --help
+PROCEDURAL_NAMES = ("spin", "cartwheel", "punch", "kick", "jump")
+VIEW_NAMES = ("three-quarter", "front", "side", "back", "high")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -15,10 +24,16 @@ def register(sub: argparse._SubParsersAction) -> None:
         "synth",
         "render a test video of a motion with a twist-revealing texture, and write its "
         "camera, keyframes (every K frames and the last, optionally noisy) and the truth",
-        "hitogata synth walk.npz --out synth_walk --every 15 --noise-deg 3 --width 320 --height 240",
+        "hitogata synth walk.npz --out synth_walk --every 15 --noise-deg 3 --width 320 --height 240\n"
+        "  hitogata synth walk.npz --mirror --speed 1.5 --view side --out synth_fast_mirror\n"
+        "  hitogata synth procedural:cartwheel --view front --out synth_cartwheel",
         run,
     )
-    p.add_argument("motion", help="motion file: .npz, .csv, .bvh or .amc (imported)")
+    p.add_argument(
+        "motion",
+        help="motion file: .npz, .csv, .bvh or .amc (imported); or procedural:NAME for a "
+        f"motion no mocap clip holds ({', '.join(f'procedural:{n}' for n in PROCEDURAL_NAMES)})",
+    )
     p.add_argument("--out", required=True, help="output folder (created if its parent exists)")
     p.add_argument("--every", type=int, default=15, help="keyframe spacing in frames (default 15)")
     p.add_argument("--noise-deg", type=float, default=0.0,
@@ -28,18 +43,73 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--camera", help="camera JSON (default: a three-quarter view that frames the path)"
     )
-    p.add_argument("--fps", type=float, help="resample the motion to this rate first (Hz)")
-    p.add_argument("--frames", type=int, help="use only the first N frames")
+    p.add_argument("--view", choices=VIEW_NAMES,
+                   help="viewpoint of the framing camera: three-quarter (azimuth 35, elevation "
+                   "10 deg, the default), front (0/5), side (90/5, the body's left), back "
+                   "(180/5) or high (35/45)")  # fmt: skip
+    p.add_argument("--azimuth", type=float, metavar="DEG",
+                   help="azimuth of the framing camera, deg (0: in front of a body facing +x, "
+                   "90: its left); overrides --view's")  # fmt: skip
+    p.add_argument("--elevation", type=float, metavar="DEG",
+                   help="elevation of the framing camera above the horizontal, deg (-90..90); "
+                   "overrides --view's")  # fmt: skip
+    p.add_argument("--fps", type=float,
+                   help="resample the motion to this rate first (Hz); a procedural motion is "
+                   "made at this rate (default 30)")  # fmt: skip
+    p.add_argument("--mirror", action="store_true",
+                   help="swap left and right (reflect the motion in the body's sagittal plane)")  # fmt: skip
+    p.add_argument("--reverse", action="store_true", help="play the motion backwards")
+    p.add_argument("--speed", type=float, metavar="F",
+                   help="play the motion F times faster at the same frame rate (0.5: half as "
+                   "fast)")  # fmt: skip
+    p.add_argument("--frames", type=int,
+                   help="use only the first N frames (of the motion after --fps, --mirror, "
+                   "--reverse and --speed, applied in that order)")  # fmt: skip
     p.add_argument("--seed", type=int, default=0, help="seed of the keyframe noise (default 0)")
     p.add_argument("--force", action="store_true", help="overwrite an existing video in --out")
+
+
+def _load(spec: str, fps: float | None) -> Motion:
+    """The motion named on the command line, at ``fps`` if given."""
+    from bodymodel.motion_files import load_motion
+
+    if spec.startswith(PROCEDURAL_PREFIX):
+        from estimation.procedural import procedural
+
+        name = spec[len(PROCEDURAL_PREFIX) :]
+        return procedural(name, **({} if fps is None else {"fps": fps}))
+    motion = load_motion(spec)
+    return motion if fps is None else motion.resample(fps)
+
+
+def _view(args: argparse.Namespace) -> tuple[float, float] | None:
+    """(azimuth, elevation) in deg of the framing camera, or None for the default."""
+    import math
+
+    if args.view is None and args.azimuth is None and args.elevation is None:
+        return None
+    if args.camera:
+        raise InputError("--camera fixes the camera; leave out --view, --azimuth, --elevation")
+    from estimation.synth import VIEWS
+
+    azimuth, elevation = VIEWS[args.view or "three-quarter"]
+    if args.azimuth is not None:
+        if not math.isfinite(args.azimuth):
+            raise InputError(f"--azimuth must be a finite number of degrees, got {args.azimuth}")
+        azimuth = args.azimuth
+    if args.elevation is not None:
+        if not (math.isfinite(args.elevation) and abs(args.elevation) < 90):
+            raise InputError(f"--elevation must be within (-90, 90) deg, got {args.elevation}")
+        elevation = args.elevation
+    return azimuth, elevation
 
 
 def run(args: argparse.Namespace) -> int:
     import sys
 
     from bodymodel.camera import Camera
-    from bodymodel.motion_files import load_motion
-    from estimation.synth import synthesise
+    from bodymodel.variants import mirror, retime, reverse
+    from estimation.synth import framing_camera, synthesise
     from hitogata.cli_util import refuse_overwrite
 
     if args.every < 1:
@@ -48,22 +118,33 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"--noise-deg must be >= 0, got {args.noise_deg}")
     if args.width < 16 or args.height < 16:
         raise InputError(f"the image must be at least 16x16 pixels, got {args.width}x{args.height}")
+    if args.fps is not None and not (args.fps > 0 and args.fps < float("inf")):
+        raise InputError(f"--fps must be a positive number, got {args.fps}")
+    if args.speed is not None and not (args.speed > 0 and args.speed < float("inf")):
+        raise InputError(f"--speed must be a positive number, got {args.speed}")
+    if args.frames is not None and args.frames < 2:
+        raise InputError(f"--frames must be at least 2, got {args.frames}")
+    view = _view(args)
     out = Path(args.out)
     if not out.parent.is_dir():
         raise InputError(f"output folder {out.parent} does not exist")
     if out.exists() and not out.is_dir():
         raise InputError(f"{out} exists and is not a folder")
     refuse_overwrite(out / "video.mp4", args.force)
-    motion = load_motion(args.motion)
-    if args.fps is not None:
-        motion = motion.resample(args.fps)
+    motion = _load(args.motion, args.fps)
+    if args.mirror:
+        motion = mirror(motion)
+    if args.reverse:
+        motion = reverse(motion)
+    if args.speed is not None:
+        motion = retime(motion, args.speed)
     if args.frames is not None:
-        if args.frames < 2:
-            raise InputError(f"--frames must be at least 2, got {args.frames}")
         motion = motion.frames(0, args.frames)
     if motion.n_frames < 2:
         raise InputError("the motion needs at least 2 frames")
     camera = Camera.load(args.camera) if args.camera else None
+    if view is not None:
+        camera = framing_camera(motion, args.width, args.height, *view)
     out.mkdir(exist_ok=True)
     res = synthesise(motion, out, every=args.every, noise_deg=args.noise_deg, width=args.width,
                      height=args.height, camera=camera, seed=args.seed, progress=sys.stderr.isatty())  # fmt: skip
