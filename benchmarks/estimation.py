@@ -1,26 +1,48 @@
-"""Benchmark of motion from video: spline vs luminance vs patent on synthetic videos.
+"""Benchmark of motion from video, by a protocol that cannot flatter itself.
 
-Clips (tests/data/motions, imported by :func:`bodymodel.retarget.import_motion`):
+Every row renders a synthetic video of a known motion at 320x240 (``hitogata synth``'s
+textured body), takes keyframes every K frames from the truth (optionally noisy),
+estimates every other frame and scores the estimate against the truth on the
+non-keyframes. Methods: ``spline`` (the initial estimate), ``patent`` (the default: the
+refinement with its self-check), ``patent-nocheck`` (the refinement taken whole, no
+self-check), ``luminance`` (alpha = 0), and any of them with ``-free`` (free keys, noisy
+rows only).
 
-- walk: deepmimic_walk.bvh, one 39-frame cycle, closed (the drift between its last and
-  first frame spread linearly over the cycle) and tiled 3 times on a treadmill (the
-  root's mean forward velocity taken out, which leaves accelerations and torques as
-  they were): 115 frames;
-- run: deepmimic_run.bvh, 25 frames, closed and tiled 4 times on a treadmill: 97 frames;
-- cmu: cmu_playground.asf/.amc at 30 fps, the 10-second part from frame 120 (300
-  frames; it turns by up to 120 degrees from its mean heading).
+Motions (``--motions``, comma-separated; a group name picks its members):
 
-Each clip is rendered at 320x240 (``hitogata synth``'s textured body; its default
-camera, a three-quarter view from the front left as close as the motion allows),
-keyframes every 10, 15 and 30 frames, keyframe noise 0 and 3 degrees; every method
-estimates from the same video and keyframes. Printed: mean hinge-angle error (deg) on
-the non-keyframes, seconds per frame, and the error on links under 30 % visible. A
-method named with ``-free`` (``patent-free``) lets the keyframe values move (the
-``free_keys`` setting, for keyframes known to be noisy) and runs on the noisy rows only.
+- ``clips``: every clip in tests/data/motions: walk (deepmimic_walk, one cycle closed and
+  tiled 3 times on a treadmill, 115 frames), run (deepmimic_run tiled 4 times, 97),
+  cmu (cmu_playground at 30 fps, frames 120-269), mixamo (mixamo_walk, 69), mocapbank
+  (mocapbank_sample, frames 0-149).
+- ``variants``: the clips changed as ``hitogata synth`` can change them: ``~mirror``
+  (left and right swapped), ``~reverse`` (time-reversed), ``~speed1.5`` / ``~speed0.7``
+  (played faster or slower at the same frame rate), ``~front``, ``~side``, ``~back``,
+  ``~high`` (other camera views; the default is a three-quarter view from the front
+  left). Written ``CLIP~VARIANT[~VARIANT]``; the default set is in ``VARIANTS``.
+- ``unseen``: procedural motions of kinds no clip contains
+  (:mod:`estimation.procedural`): spin (720 degrees), cartwheel, punch, kick, jump.
 
-    python benchmarks/estimation.py --quick        # walk and run, every 15, noise 0 and 3
-    python benchmarks/estimation.py                # everything (long on 2 cores)
-    python benchmarks/estimation.py --methods spline,luminance,patent,patent-free
+The protocol:
+
+- **Which motions chose the defaults.** ``TUNED`` (walk and run) are the clips every
+  default of the estimator was chosen on, in this and earlier sessions; their variants
+  count as tuned too. The summary gives the figures of tuned and held-out rows apart,
+  and only the held-out ones are evidence.
+- **Leave one clip out.** With ``--candidates`` (a JSON list of settings), every row is
+  estimated with every candidate; then, for each clip family (a clip and its
+  variants), the candidate with the best mean ratio on all *other* families is chosen
+  and that family is reported with it: no family's figure comes from settings chosen on
+  it.
+- Per row: the ratio patent / spline of the mean hinge error, and the self-check's
+  figures (spline and refined at the held-out keyframes). The summary gives the worst
+  and the mean ratio, the mean at every 15 frames with 3 deg of noise, the correlation
+  between the self-check's refined figure and the true error over the rows, and how
+  often the self-check's verdict (refined below spline or not) agrees with the truth.
+
+    python benchmarks/estimation.py --motions walk --every 15 --noise 3   # one row
+    python benchmarks/estimation.py --motions clips,variants,unseen --jobs 2 --json all.json
+    python benchmarks/estimation.py --motions unseen --methods spline,patent,patent-nocheck
+    python benchmarks/estimation.py --summary all.json     # the tables again from a JSON
 """
 
 from __future__ import annotations
@@ -31,6 +53,7 @@ import os
 import sys
 import tempfile
 import time
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -42,18 +65,26 @@ _HERE = Path(__file__).resolve().parent
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 
 from bodymodel.body import get_body  # noqa: E402
+from bodymodel.camera import Camera  # noqa: E402
 from bodymodel.motion import Motion  # noqa: E402
 from bodymodel.poses import load_poses  # noqa: E402
 from bodymodel.retarget import import_motion  # noqa: E402
+from bodymodel.variants import mirror, retime, reverse  # noqa: E402
 from estimation.evaluate import evaluate_qpos  # noqa: E402
 from estimation.optimizer import EstimateSettings, estimate_motion  # noqa: E402
-from estimation.synth import synthesise  # noqa: E402
+from estimation.procedural import PROCEDURAL  # noqa: E402
+from estimation.synth import VIEWS, framing_camera, synthesise  # noqa: E402
 from estimation.video import VideoReader  # noqa: E402
 
 DATA = Path(__file__).resolve().parent.parent / "tests" / "data" / "motions"
-# a method name ending so: the keyframes are treated as measurements (``free_keys``), on
-# the rows with noisy keyframes only
+CLIPS = ("walk", "run", "cmu", "mixamo", "mocapbank")
+TUNED = ("walk", "run")
+VARIANTS = ("walk~mirror", "run~reverse", "cmu~mirror", "cmu~high", "mixamo~speed1.5",
+            "mixamo~side", "mocapbank~front", "mocapbank~reverse", "walk~back", "run~speed0.7")  # fmt: skip
+UNSEEN = ("spin", "cartwheel~front", "punch", "kick", "jump")
+GROUPS = {"clips": CLIPS, "variants": VARIANTS, "unseen": UNSEEN}
 FREE = "-free"
+NOCHECK = "-nocheck"
 
 
 def tile_cycle(motion: Motion, copies: int, treadmill: bool = True) -> Motion:
@@ -86,104 +117,219 @@ def tile_cycle(motion: Motion, copies: int, treadmill: bool = True) -> Motion:
     return Motion.from_qpos(np.vstack([*parts, last]), motion.fps, motion.body)
 
 
-def clips(quick: bool) -> dict[str, Motion]:
-    out = {
-        "walk": tile_cycle(import_motion(DATA / "deepmimic_walk.bvh").motion, 3),
-        "run": tile_cycle(import_motion(DATA / "deepmimic_run.bvh").motion, 4),
-    }
-    if not quick:
-        cmu = import_motion(
-            DATA / "cmu_playground.amc", asf=DATA / "cmu_playground.asf", fps=30
-        ).motion
-        out["cmu"] = cmu.frames(120, 420)
+def base_clip(name: str) -> Motion:
+    """One of ``CLIPS`` or ``UNSEEN`` as a motion."""
+    if name in PROCEDURAL:
+        return PROCEDURAL[name]()
+    if name == "walk":
+        return tile_cycle(import_motion(DATA / "deepmimic_walk.bvh").motion, 3)
+    if name == "run":
+        return tile_cycle(import_motion(DATA / "deepmimic_run.bvh").motion, 4)
+    if name == "cmu":
+        m = import_motion(DATA / "cmu_playground.amc", asf=DATA / "cmu_playground.asf", fps=30)
+        return m.motion.frames(120, 270)
+    if name == "mixamo":
+        return import_motion(DATA / "mixamo_walk.bvh").motion
+    if name == "mocapbank":
+        return import_motion(DATA / "mocapbank_sample.bvh").motion.frames(0, 150)
+    raise SystemExit(f"unknown motion {name!r}: use {', '.join(CLIPS + UNSEEN)} or a group")
+
+
+def make_motion(spec: str) -> tuple[Motion, str | None]:
+    """``CLIP~VARIANT~...`` as ``(motion, view)``: the view is None for the default."""
+    name, *changes = spec.split("~")
+    motion = base_clip(name)
+    view = None
+    for c in changes:
+        if c == "mirror":
+            motion = mirror(motion)
+        elif c == "reverse":
+            motion = reverse(motion)
+        elif c.startswith("speed"):
+            motion = retime(motion, float(c[5:]))
+        elif c in VIEWS:
+            view = c
+        else:
+            raise SystemExit(f"unknown variant {c!r} in {spec!r}")
+    return motion, view
+
+
+def family(spec: str) -> str:
+    return spec.split("~")[0]
+
+
+def expand(names: str) -> list[str]:
+    out: list[str] = []
+    for n in names.split(","):
+        out += list(GROUPS.get(n, (n,)))
     return out
 
 
-def run_case(motion: Motion, every: int, noise: float, methods: list[str], settings: dict,
+def run_case(spec: str, every: int, noise: float, methods: list[str], settings: dict,
              seed: int) -> dict:  # fmt: skip
+    """One row: synthesise, estimate with every method, score."""
+    motion, view = make_motion(spec)
     body = get_body(motion.body)
+    cam = framing_camera(motion, 320, 240, **VIEWS[view]) if view else None
     with tempfile.TemporaryDirectory() as tmp:
-        res = synthesise(
-            motion, tmp, every=every, noise_deg=noise, width=320, height=240, seed=seed
-        )
+        res = synthesise(motion, tmp, every=every, noise_deg=noise, camera=cam, seed=seed)
         with VideoReader(res.video) as v:
-            frames = v.read()
-            fps = v.fps
-        from bodymodel.camera import Camera
-
+            frames, fps = v.read(), v.fps
         cam = Camera.load(res.camera)
         poses = load_poses(res.keyframes)
-    out = {}
+    row = {"motion": spec, "family": family(spec), "tuned": family(spec) in TUNED,
+           "frames": motion.n_frames, "every": every, "noise_deg": noise}  # fmt: skip
     for method in methods:
-        if method.endswith(FREE):
+        name = method
+        free = method.endswith(FREE)
+        if free:
             if noise == 0:
                 continue  # clean keyframes: nothing to correct
-            s = EstimateSettings(method=method[: -len(FREE)], free_keys=True, **settings)
-        else:
-            s = EstimateSettings(method=method, **settings)
+            method = method[: -len(FREE)]
+        check = not method.endswith(NOCHECK)
+        method = method.removesuffix(NOCHECK)
+        s = EstimateSettings(**{"method": method, "free_keys": free, "self_check": check,
+                                **settings})  # fmt: skip
         t0 = time.perf_counter()
         est = estimate_motion(body, cam, frames, poses.frames, poses.qpos, fps, s)
         sec = time.perf_counter() - t0
         m = evaluate_qpos(est.qpos, np.asarray(motion.qpos), poses.frames, res.visibility, body)
-        out[method] = {"hinge_deg": m.hinge_deg, "s_per_frame": sec / motion.n_frames,
-                       "occluded_deg": m.occluded_deg, "occluded_pairs": m.occluded_pairs,
-                       "mpjpe_mm": m.mpjpe_mm, "root_mm": m.root_mm}  # fmt: skip
-        print(f"  {method:9s} hinge {m.hinge_deg:5.2f} deg  occluded {m.occluded_deg:5.2f} deg "
-              f"({m.occluded_pairs})  joints {m.mpjpe_mm:5.1f} mm  {sec / motion.n_frames:.2f} s/frame",
-              file=sys.stderr, flush=True)  # fmt: skip
+        cell = {"hinge_deg": m.hinge_deg, "s_per_frame": sec / motion.n_frames,
+                "occluded_deg": m.occluded_deg, "mpjpe_mm": m.mpjpe_mm}  # fmt: skip
+        if est.self_check is not None:
+            sc = est.self_check
+            cell["check"] = {"held_out": sc.held_out, "spline_deg": sc.spline_deg,
+                             "refined_deg": sc.refined_deg, "weights": sc.weights(),
+                             "s_per_frame": sc.seconds / motion.n_frames}  # fmt: skip
+        row[name] = cell
+    if "spline" in row and "patent" in row:
+        row["ratio"] = row["patent"]["hinge_deg"] / row["spline"]["hinge_deg"]
+    return row
+
+
+def _case_line(r: dict) -> str:
+    parts = [f"{r['motion']} every {r['every']} noise {r['noise_deg']:g}:"]
+    for k, v in r.items():
+        if isinstance(v, dict) and "hinge_deg" in v:
+            parts.append(f"{k} {v['hinge_deg']:.2f}")
+    if "ratio" in r:
+        parts.append(f"ratio {r['ratio']:.2f}")
+    return " ".join(parts)
+
+
+def leave_one_family_out(rows_by_candidate: list[list[dict]]) -> list[dict]:
+    """Per family, the rows of the candidate that did best (mean ratio) on the others."""
+    families = sorted({r["family"] for r in rows_by_candidate[0]})
+    out = []
+    for fam in families:
+        scores = [np.mean([r["ratio"] for r in rows if r["family"] != fam and "ratio" in r])
+                  for rows in rows_by_candidate]  # fmt: skip
+        best = int(np.argmin(scores))
+        out += [{**r, "candidate": best} for r in rows_by_candidate[best] if r["family"] == fam]
     return out
+
+
+def summary(rows: list[dict], methods: list[str]) -> str:
+    """The table and the summary lines (markdown)."""
+    lines = []
+    head = ["motion", "frames", "every", "noise", *[f"{m} deg" for m in methods], "ratio",
+            "check spline", "check refined", "s/frame", "no-check s/frame"]  # fmt: skip
+    lines.append("| " + " | ".join(head) + " |")
+    lines.append("|" + "---|" * len(head))
+    for r in rows:
+        p = r.get("patent", {})
+        c = p.get("check")
+        nc = r.get("patent" + NOCHECK, {})
+        cells = [r["motion"] + (" (tuned)" if r["tuned"] else ""), str(r["frames"]),
+                 str(r["every"]), f"{r['noise_deg']:g}",
+                 *[f"{r[m]['hinge_deg']:.2f}" if m in r else "-" for m in methods],
+                 f"{r['ratio']:.2f}" if "ratio" in r else "-",
+                 f"{c['spline_deg']:.2f}" if c else "-", f"{c['refined_deg']:.2f}" if c else "-",
+                 f"{p['s_per_frame']:.2f}" if p else "-",
+                 f"{nc['s_per_frame']:.2f}" if nc else "-"]  # fmt: skip
+        lines.append("| " + " | ".join(cells) + " |")
+    lines.append("")
+    for label, sel in (("held-out", [r for r in rows if not r["tuned"]]),
+                       ("tuned (walk, run and their variants)", [r for r in rows if r["tuned"]]),
+                       ("all", rows)):  # fmt: skip
+        rat = np.array([r["ratio"] for r in sel if "ratio" in r])
+        if not len(rat):
+            continue
+        goal = np.array([r["ratio"] for r in sel if "ratio" in r and r["every"] == 15
+                         and r["noise_deg"] == 3])  # fmt: skip
+        txt = (
+            f"{label}: {len(rat)} rows, ratio patent/spline worst {rat.max():.3f}, "
+            f"mean {rat.mean():.3f}, rows above 1.0: {(rat > 1.0 + 1e-9).sum()}"
+        )
+        if len(goal):
+            txt += f"; every 15 noise 3: mean {goal.mean():.3f} over {len(goal)} rows"
+        lines.append(txt)
+    checked = [r for r in rows if "patent" in r and r["patent"].get("check")]
+    if len(checked) >= 3:
+        pred = np.array([r["patent"]["check"]["refined_deg"] for r in checked])
+        true = np.array([r["patent"]["hinge_deg"] for r in checked])
+        corr = float(np.corrcoef(pred, true)[0, 1])
+        lines.append(f"self-check: correlation of its refined figure with the true error "
+                     f"{corr:.3f} over {len(checked)} rows")  # fmt: skip
+        whole = "patent" + NOCHECK
+        judged = [r for r in checked if "spline" in r and whole in r]
+        if judged:
+            agree = [(r["patent"]["check"]["refined_deg"] < r["patent"]["check"]["spline_deg"])
+                     == (r[whole]["hinge_deg"] < r["spline"]["hinge_deg"]) for r in judged]  # fmt: skip
+            lines.append(f"self-check verdict (refinement better than the spline or not) agrees "
+                         f"with the truth (the refinement taken whole) in {sum(agree)} of "
+                         f"{len(judged)} rows")  # fmt: skip
+            best = [r["patent"]["hinge_deg"] <= min(r[whole]["hinge_deg"], r["spline"]["hinge_deg"])
+                    * 1.02 for r in judged]  # fmt: skip
+            lines.append(f"the checked estimate is within 2 % of the better of spline and "
+                         f"whole refinement in {sum(best)} of {len(judged)} rows")  # fmt: skip
+    return "\n".join(lines)
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    ap.add_argument("--quick", action="store_true", help="walk and run, keyframes every 15")
-    ap.add_argument("--clips", help="comma-separated subset of walk,run,cmu")
-    ap.add_argument("--every", help="comma-separated keyframe spacings (default 10,15,30)")
-    ap.add_argument("--noise", help="comma-separated noise levels in deg (default 0,3)")
-    ap.add_argument("--methods", default="spline,luminance,patent")
+    ap.add_argument("--motions", default="clips",
+                    help="comma-separated motions or groups (clips, variants, unseen)")  # fmt: skip
+    ap.add_argument("--every", default="10,15,30", help="keyframe spacings (default 10,15,30)")
+    ap.add_argument("--noise", default="0,3", help="keyframe noise levels, deg (default 0,3)")
+    ap.add_argument("--methods", default="spline,patent")
     ap.add_argument("--settings", default="{}", help="JSON of EstimateSettings fields")
-    ap.add_argument("--json", help="write the results here")
-    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--candidates", help="JSON list of settings: leave one clip family out")
+    ap.add_argument("--jobs", type=int, default=1, help="rows estimated at once")
+    ap.add_argument("--json", help="write the rows here (rewritten after every row)")
+    ap.add_argument("--summary", help="print the tables of a JSON written before, run nothing")
+    ap.add_argument("--seed", type=int, default=1)
     args = ap.parse_args(argv)
-    every = [int(x) for x in (args.every or ("15" if args.quick else "10,15,30")).split(",")]
-    noise = [float(x) for x in (args.noise or "0,3").split(",")]
     methods = args.methods.split(",")
-    settings = json.loads(args.settings)
-    all_clips = clips(args.quick and not args.clips)
-    if args.clips:
-        all_clips = {k: v for k, v in clips(False).items() if k in args.clips.split(",")}
-    results = []
-    for name, motion in all_clips.items():
-        for k in every:
-            for s in noise:
-                print(
-                    f"{name} ({motion.n_frames} frames) every {k} noise {s:g} deg",
-                    file=sys.stderr,
-                    flush=True,
-                )
-                r = run_case(motion, k, s, methods, settings, args.seed)
-                results.append(
-                    {"clip": name, "frames": motion.n_frames, "every": k, "noise_deg": s, **r}
-                )
-    # (header word, methods, cell) for each group of columns; "-" where a method did not run
-    columns = [
-        ("deg", methods, lambda x: f"{x['hinge_deg']:.2f}"),
-        ("s/frame", [m for m in methods if m != "spline"], lambda x: f"{x['s_per_frame']:.2f}"),
-        ("occluded deg", methods, lambda x: f"{x['occluded_deg']:.2f} ({x['occluded_pairs']})"),
-        ("joints mm", methods, lambda x: f"{x['mpjpe_mm']:.1f}"),
-    ]
-    head = ["clip", "frames", "every", "noise deg"]
-    head += [f"{m} {word}" for word, ms, _ in columns for m in ms]
-    print("| " + " | ".join(head) + " |")
-    print("|" + "---|" * len(head))
-    for r in results:
-        cells = [r["clip"], str(r["frames"]), str(r["every"]), f"{r['noise_deg']:g}"]
-        cells += [cell(r[m]) if m in r else "-" for _, ms, cell in columns for m in ms]
-        print("| " + " | ".join(cells) + " |")
-    if args.json:
-        Path(args.json).write_text(json.dumps(results, indent=1))
+    if args.summary:
+        doc = json.loads(Path(args.summary).read_text())
+        print(summary(doc["rows"], doc["methods"]))
+        return 0
+    candidates = json.loads(args.candidates) if args.candidates else [json.loads(args.settings)]
+    cases = [(spec, int(k), float(s)) for spec in expand(args.motions)
+             for k in args.every.split(",") for s in args.noise.split(",")]  # fmt: skip
+    rows_by_candidate: list[list[dict]] = [[] for _ in candidates]
+    jobs = [(ci, c) for ci in range(len(candidates)) for c in cases]
+    t0 = time.perf_counter()
+    with ProcessPoolExecutor(max_workers=max(1, args.jobs)) as pool:
+        futures = [pool.submit(run_case, spec, k, s, methods, candidates[ci], args.seed)
+                   for ci, (spec, k, s) in jobs]  # fmt: skip
+        for (ci, _), fut in zip(jobs, futures):
+            row = fut.result()
+            rows_by_candidate[ci].append(row)
+            print(_case_line(row), file=sys.stderr, flush=True)
+            if args.json:
+                doc = {"methods": methods, "candidates": candidates, "rows": rows_by_candidate[0]
+                       if len(candidates) == 1 else leave_one_family_out(rows_by_candidate),
+                       "all": rows_by_candidate, "seconds": time.perf_counter() - t0}  # fmt: skip
+                Path(args.json).write_text(json.dumps(doc, indent=1))
+    rows = rows_by_candidate[0] if len(candidates) == 1 else leave_one_family_out(rows_by_candidate)
+    print(f"defaults chosen on: {', '.join(TUNED)} (rows marked tuned); every other row is "
+          "held out" + (", and each family is reported with the candidate chosen on the others"
+                        if len(candidates) > 1 else ""))  # fmt: skip
+    print(summary(rows, methods))
     return 0
 
 
