@@ -58,6 +58,7 @@ import numpy as np
 
 from bodymodel.body import Body
 from bodymodel.camera import Camera
+from bodymodel.dynamics import LINK_DOFS
 from bodymodel.errors import InputError
 from bodymodel.render import BodyRenderer
 from bodymodel.skeleton import LINK_NAMES, links_at_level
@@ -127,9 +128,8 @@ def _new_run(terms: VideoTerms, renderer: BodyRenderer, s: EstimateSettings, key
 
 
 def _solve_link(run: _Run, s: EstimateSettings, li: int, fps: float
-                ) -> tuple[LinkProblem, np.ndarray, np.ndarray, int, dict[str, float]]:  # fmt: skip
-    """Solve one link in one run: ``(problem, start x0, solution x, evaluations, terms at x0)``."""
-    t0 = time.perf_counter()
+                ) -> tuple[LinkProblem, np.ndarray, int, dict[str, float]]:  # fmt: skip
+    """Solve one link in one run: ``(problem, solution x, evaluations, terms at the start)``."""
     prob = LinkProblem(run.terms, s, run.ms, run.ms0, li, run.keys, fps)
     before = prob.terms(prob.x0)
     start_x, n_coarse = None, 0
@@ -139,12 +139,88 @@ def _solve_link(run: _Run, s: EstimateSettings, li: int, fps: float
         coarse = LinkProblem(run.terms, s, run.ms, run.ms0, li, run.keys, fps, coarse=True)
         start_x, _, _, n_coarse = coarse.solve()
     x, _, _, nfev = prob.solve(start_x)
-    run.seconds += time.perf_counter() - t0
-    return prob, prob.x0, x, nfev + n_coarse, before
+    return prob, x, nfev + n_coarse, before
 
 
-def _blend(x0: np.ndarray, x: np.ndarray, w: float) -> np.ndarray:
-    return x0 + w * (x - x0)
+def _refine(run: _Run, s: EstimateSettings, fps: float, reports: list[LinkReport] | None = None,
+            progress: bool = False) -> None:  # fmt: skip
+    """The patent's pass: level by level, link by link, each fitted with the levels below fixed."""
+    t_run = time.perf_counter()
+    frames = np.arange(round(float(run.ms.spline.knots[-1])) + 1)
+    for p in range(s.passes):
+        for level in range(4):
+            run.terms.cache.update(run.ms.qpos(frames))
+            for name in links_at_level(level):
+                t0 = time.perf_counter()
+                li = LINK_NAMES.index(name)
+                prob, x, nfev, before = _solve_link(run, s, li, fps)
+                c0, c1 = prob.cost(prob.x0), prob.cost(x)
+                run.ms = prob.updated(x)
+                if reports is None:
+                    continue
+                rep = LinkReport(level, name, c0, c1, nfev, time.perf_counter() - t0, len(x),
+                                 before, prob.terms(x))  # fmt: skip
+                reports.append(rep)
+                if progress:
+                    print(f"pass {p + 1} level {level} {name:12s} cost {c0:.4g} -> {c1:.4g} "
+                          f"({nfev} evals, {rep.seconds:.1f} s)", file=sys.stderr)  # fmt: skip
+    run.seconds += time.perf_counter() - t_run
+
+
+def blend_links(start: MotionSpline, refined: MotionSpline, weights: dict[str, float]
+                ) -> MotionSpline:  # fmt: skip
+    """Each link's channels moved from ``start`` towards ``refined`` by its weight.
+
+    Args:
+        start: the spline estimate.
+        refined: the refinement of it (the same knots and base orientation).
+        weights: link name -> weight (0: the start, 1: the refinement); links not named
+            take the refinement.
+
+    Returns:
+        The blended motion spline: the curves are linear in their control values, so a
+        blend of control values is the blend of the curves (of the root's rotation
+        correction too: both lie on the same base orientation).
+    """
+    c0 = np.asarray(start.spline.control)
+    c = np.array(refined.spline.control)
+    for name, w in weights.items():
+        sl = LINK_DOFS[LINK_NAMES.index(name)]
+        c[:, sl] = c0[:, sl] + w * (c[:, sl] - c0[:, sl])
+    return refined.with_spline(refined.spline.with_control(c))
+
+
+def _self_check(folds: list[_Run]) -> tuple[dict[str, float], SelfCheck]:
+    """Each link's weight from the folds' held-out errors, and the figures of the check.
+
+    For each link and fold, the link's own error at the held-out frames (deg^2, see
+    :func:`~estimation.self_check.link_sq_errors`) of each blend between the fold's
+    spline and its refinement; the real run takes, per link, the weight with the least
+    error summed over the folds. The figures are cross-fitted: each fold is scored
+    with the weights the other fold's errors pick (a single fold with its own).
+    """
+    errs = np.zeros((len(folds), len(LINK_NAMES), len(TRUST_WEIGHTS)))
+    for i, f in enumerate(folds):
+        for li, name in enumerate(LINK_NAMES):
+            for k, w in enumerate(TRUST_WEIGHTS):
+                q = blend_links(f.ms0, f.ms, {name: w}).qpos(f.held)
+                errs[i, li, k] = link_sq_errors(q, f.held_qpos, li).sum()
+    total = errs.sum(0)
+    weights = {name: choose_weight(total[li]) for li, name in enumerate(LINK_NAMES)}
+    truth = np.concatenate([f.held_qpos for f in folds])
+    spline = np.concatenate([f.ms0.qpos(f.held) for f in folds])
+    whole = np.concatenate([f.ms.qpos(f.held) for f in folds])
+    crossed = []
+    for i, f in enumerate(folds):
+        other = total - errs[i] if len(folds) > 1 else errs[i]
+        w_i = {name: choose_weight(other[li]) for li, name in enumerate(LINK_NAMES)}
+        crossed.append(blend_links(f.ms0, f.ms, w_i).qpos(f.held))
+    trust = tuple(LinkTrust(name, weights[name], tuple(float(e) for e in total[li]))
+                  for li, name in enumerate(LINK_NAMES))  # fmt: skip
+    check = SelfCheck(len(truth), len(folds), hinge_abs_deg(spline, truth),
+                      hinge_abs_deg(np.concatenate(crossed), truth), hinge_abs_deg(whole, truth),
+                      trust, sum(f.seconds for f in folds))  # fmt: skip
+    return weights, check
 
 
 def estimate_motion(
@@ -159,9 +235,9 @@ def estimate_motion(
 ) -> EstimateResult:
     """Estimate the motion of every frame from a video and keyframes.
 
-    With ``settings.self_check`` (the default) two more estimates run in step with the
-    real one, each without half of the inner keyframes; after each link's solve the
-    held-out keyframes decide how far the real run trusts the image for that link
+    With ``settings.self_check`` (the default) two more estimates run after the real
+    one, each without half of the inner keyframes; the held-out keyframes then decide,
+    link by link, how far the result moves from the spline towards the refinement
     (:mod:`estimation.self_check`).
 
     Args:
@@ -193,75 +269,23 @@ def estimate_motion(
     with BodyRenderer(body, camera, fast=True) as renderer:
         terms = VideoTerms(body, camera, frames, s, renderer)
         main = _Run(keys, ms0, ms0, terms, keys[:0], key_qpos[:0])
+        _refine(main, s, fps, reports, progress)
         folds = [_new_run(terms, renderer, s, keys, key_qpos, h)
                  for h in (held_out_folds(len(keys)) if s.self_check else [])]  # fmt: skip
-        trust: list[LinkTrust] = []
-        for p in range(s.passes):
-            for level in range(4):
-                for run in (main, *folds):
-                    run.terms.cache.update(run.ms.qpos(all_frames))
-                for name in links_at_level(level):
-                    li = LINK_NAMES.index(name)
-                    w = _trust_from_folds(folds, s, li, fps, trust, name)
-                    t0 = time.perf_counter()
-                    if w == 0.0:
-                        # the held-out keyframes say the image misleads here: keep the spline
-                        reports.append(LinkReport(level, name, 0.0, 0.0, 0, 0.0, 0, {}, {}, 0.0))
-                        if progress:
-                            print(f"pass {p + 1} level {level} {name:12s} kept the spline "
-                                  "(self-check)", file=sys.stderr)  # fmt: skip
-                        continue
-                    prob, x0, x, nfev, before = _solve_link(main, s, li, fps)
-                    xw = _blend(x0, x, w)
-                    c0, c1 = prob.cost(x0), prob.cost(xw)
-                    if not c1 <= c0:  # a blend is kept only if it is not worse either
-                        xw, c1 = x0, c0
-                    main.ms = prob.updated(xw)
-                    rep = LinkReport(level, name, c0, c1, nfev, time.perf_counter() - t0, len(x),
-                                     before, prob.terms(xw), w)  # fmt: skip
-                    reports.append(rep)
-                    if progress:
-                        print(f"pass {p + 1} level {level} {name:12s} cost {c0:.4g} -> {c1:.4g} "
-                              f"(trust {w:g}, {nfev} evals, {rep.seconds:.1f} s)",
-                              file=sys.stderr)  # fmt: skip
+        for i, f in enumerate(folds):
+            if progress:
+                print(f"self-check fold {i + 1} of {len(folds)}: {len(f.held)} keyframes held out",
+                      file=sys.stderr)  # fmt: skip
+            _refine(f, s, fps)
         renders = sum(r.terms.cache.renders for r in (main, *folds))
     check = None
+    ms = main.ms
     if folds:
-        held = np.concatenate([r.held for r in folds])
-        truth = np.concatenate([r.held_qpos for r in folds])
-        spl = np.concatenate([r.ms0.qpos(r.held) for r in folds])
-        ref = np.concatenate([r.ms.qpos(r.held) for r in folds])
-        check = SelfCheck(len(held), len(folds), hinge_abs_deg(spl, truth),
-                          hinge_abs_deg(ref, truth), tuple(trust),
-                          sum(r.seconds for r in folds))  # fmt: skip
+        weights, check = _self_check(folds)
+        ms = blend_links(ms0, main.ms, weights)
         if progress:
-            print(check.summary(), file=sys.stderr)
-    return EstimateResult(main.ms.qpos(all_frames), spline_qpos, reports,
-                          time.perf_counter() - start, renders, s, check)  # fmt: skip
-
-
-def _trust_from_folds(folds: list[_Run], s: EstimateSettings, li: int, fps: float,
-                      trust: list[LinkTrust], name: str) -> float:  # fmt: skip
-    """Solve link ``li`` in every fold; the weight the real run should give the image.
-
-    Each fold goes on with the weight the other fold's held-out errors pick
-    (cross-fitting; a single fold uses its own); the real run gets the weight of the
-    errors summed over the folds. Without folds the image is trusted fully (1.0).
-    """
-    if not folds:
-        return 1.0
-    errs, cands = [], []
-    for run in folds:
-        prob, x0, x, _, _ = _solve_link(run, s, li, fps)
-        c = [_blend(x0, x, w) for w in TRUST_WEIGHTS]
-        ms_c = [prob.updated(xc) for xc in c]
-        errs.append(np.array([link_sq_errors(m.qpos(run.held), run.held_qpos, li).sum()
-                              for m in ms_c]))  # fmt: skip
-        cands.append(ms_c)
-    total = np.sum(errs, axis=0)
-    for i, run in enumerate(folds):
-        other = total - errs[i] if len(folds) > 1 else errs[i]
-        run.ms = cands[i][TRUST_WEIGHTS.index(choose_weight(other))]
-    w = choose_weight(total)
-    trust.append(LinkTrust(name, w, tuple(float(e) for e in total)))
-    return w
+            kept = [k for k, w in weights.items() if w < 1.0]
+            print(f"self-check: image trusted less for {', '.join(kept) or 'no link'}",
+                  file=sys.stderr)  # fmt: skip
+    return EstimateResult(ms.qpos(all_frames), spline_qpos, reports, time.perf_counter() - start,
+                          renders, s, check)  # fmt: skip

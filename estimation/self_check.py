@@ -7,15 +7,17 @@ estimates without them and compares the result with them at the held-out frames:
   and end on one) are split in two alternating folds, so each is held out exactly once;
   with fewer than three keyframes there is nothing to hold out and no check. Every fold
   is estimated with the same settings as the real run, from the keyframes left in it.
-- **Trust per link.** After each link's solve, in every fold, the result is blended
-  with the link's start (the spline, given the links above it) at a few weights ``w``
-  (:data:`TRUST_WEIGHTS`: 0 keeps the spline, 1 takes the image's answer), and each
-  blend's error at the held-out frames is measured on that link's own degrees of
-  freedom (the three hinges of its joint; for the pelvis its orientation, with 1 cm of
-  position counted as 1 degree). The real run uses, for each link, the weight with the
-  least squared error summed over the folds. So where the image misleads (a different
-  motion behind the keyframes, a link the camera cannot see), the link stays at the
-  spline, and where it helps, it is used.
+- **Trust per link.** Each fold's refinement is blended with its spline at a few
+  weights ``w`` (:data:`TRUST_WEIGHTS`: 0 keeps the spline, 1 takes the refinement),
+  one link at a time, and each blend's error at the held-out frames is measured on that
+  link's own degrees of freedom (the three hinges of its joint; for the pelvis its
+  orientation, with 1 cm of position counted as 1 degree). A hinge's error depends on
+  its own channels only, so the links can be chosen apart; the refinement being blended
+  is the whole pass, with each link fitted given the refined links above it. The real
+  run's result takes, for each link, the weight with the least squared error summed
+  over the folds. So where the image misleads (a different motion behind the
+  keyframes, a link the camera cannot see), the link stays at the spline, and where it
+  helps, it is used.
 - **Cross-fitted figures.** Each fold is continued with the weight that the *other*
   fold's errors pick, and the figures reported are the folds' errors at their held-out
   frames with those weights: the choice is never scored on the frames that made it, so
@@ -116,6 +118,7 @@ class SelfCheck:
             keyframes, at the held-out frames.
         refined_deg: the same for the estimate with each link's trust chosen by the other
             fold (cross-fitted).
+        whole_deg: the same for the refinement taken whole (every weight 1).
         trust: per link, the weight the real run used and the errors behind it.
         seconds: time spent on the folds (s).
     """
@@ -124,6 +127,7 @@ class SelfCheck:
     folds: int
     spline_deg: float
     refined_deg: float
+    whole_deg: float
     trust: tuple[LinkTrust, ...] = field(default=())
     seconds: float = 0.0
 

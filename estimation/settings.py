@@ -74,8 +74,9 @@ class EstimateSettings:
             keyframes are not trusted; by default they stay exactly as given.
         key_sigma_deg: standard deviation of that prior (deg; cm for root positions).
         self_check: hold out inner keyframes in two folds, estimate without them, and
-            choose per link how far to trust the image from the error at the held-out
-            frames (:mod:`estimation.self_check`); about three times the work.
+            choose per link how far to move from the spline towards the refinement
+            from the error at the held-out frames (:mod:`estimation.self_check`);
+            about three times the work.
         seed: seed of the sample subsets (and nlopt), so that runs repeat exactly.
     """
 
@@ -133,11 +134,7 @@ class EstimateSettings:
 
 @dataclass
 class LinkReport:
-    """One link's solve: objective before and after, evaluations, seconds.
-
-    ``trust`` is the weight the self-check gave the image (0: the link kept its start,
-    no solve; 1: the solve's result; between: a blend of the two).
-    """
+    """One link's solve: objective before and after, evaluations, seconds."""
 
     level: int
     link: str
@@ -148,7 +145,6 @@ class LinkReport:
     params: int
     terms_before: dict[str, float] = field(default_factory=dict)
     terms_after: dict[str, float] = field(default_factory=dict)
-    trust: float = 1.0
 
 
 @dataclass

@@ -140,3 +140,33 @@ def test_search_finds_a_knee_far_off_the_spline(tmp_path: Path) -> None:
     after = np.rad2deg(np.abs(found[inner, col] - true_knee)).mean()
     assert before > 20.0
     assert after < 0.35 * before, (before, after)
+
+
+def test_self_check_blends_each_link_between_spline_and_refinement(tiny: dict) -> None:
+    from bodymodel.dynamics import LINK_DOFS
+    from estimation.optimizer import blend_links
+    from estimation.self_check import TRUST_WEIGHTS
+
+    res = _run(tiny, method="patent", self_check=True)
+    check = res.self_check
+    assert check is not None and check.held_out == 2 and check.folds == 2  # keys 0, 8, 16, 19
+    p = tiny["poses"]
+    # keyframes stay exact whatever the blend
+    assert np.array_equal(res.qpos[p.frames, 7:], p.qpos[:, 7:])
+    for t in check.trust:
+        cols = np.arange(LINK_DOFS[LINK_NAMES.index(t.link)].start,
+                         LINK_DOFS[LINK_NAMES.index(t.link)].stop) + 1  # fmt: skip
+        if t.weight == 0.0 and t.link != "pelvis":
+            assert np.allclose(res.qpos[:, cols], res.spline_qpos[:, cols], atol=1e-12)
+        assert t.weight == TRUST_WEIGHTS[int(np.argmin(t.sq_errors))]
+    # the blend is linear in the control values: w = 0.5 lies halfway on every hinge
+    ms = MotionSpline.from_keyframes(p.frames, p.qpos).subdivide_every(5)
+    c = np.array(ms.spline.control)
+    c[:, 6:] += 0.1
+    moved = ms.with_spline(ms.spline.with_control(c))
+    half = blend_links(ms, moved, {"thigh_l": 0.5, "torso": 0.0})
+    q0, q1, qh = ms.qpos(np.arange(20)), moved.qpos(np.arange(20)), half.qpos(np.arange(20))
+    hip = np.arange(LINK_DOFS[LINK_NAMES.index("thigh_l")].start,
+                    LINK_DOFS[LINK_NAMES.index("thigh_l")].stop) + 1  # fmt: skip
+    assert np.allclose(qh[:, hip], (q0[:, hip] + q1[:, hip]) / 2)
+    assert np.allclose(qh[:, 7:10], q0[:, 7:10])  # the torso's joint kept
