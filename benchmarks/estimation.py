@@ -4,9 +4,9 @@ Every row renders a synthetic video of a known motion at 320x240 (``hitogata syn
 textured body), takes keyframes every K frames from the truth (optionally noisy),
 estimates every other frame and scores the estimate against the truth on the
 non-keyframes. Methods: ``spline`` (the initial estimate), ``patent`` (the default: the
-refinement with its self-check), ``patent-nocheck`` (the refinement taken whole, no
-self-check), ``luminance`` (alpha = 0), and any of them with ``-free`` (free keys, noisy
-rows only).
+refinement with its self-check; ``patent-whole`` in the table is the same run's
+refinement taken whole, before the self-check's blends, with the time it took alone),
+``luminance`` (alpha = 0), and any of them with ``-free`` (free keys, noisy rows only).
 
 Motions (``--motions``, comma-separated; a group name picks its members):
 
@@ -41,7 +41,7 @@ The protocol:
 
     python benchmarks/estimation.py --motions walk --every 15 --noise 3   # one row
     python benchmarks/estimation.py --motions clips,variants,unseen --jobs 2 --json all.json
-    python benchmarks/estimation.py --motions unseen --methods spline,patent,patent-nocheck
+    python benchmarks/estimation.py --motions unseen --every 15 --noise 3
     python benchmarks/estimation.py --summary all.json     # the tables again from a JSON
 """
 
@@ -84,7 +84,7 @@ VARIANTS = ("walk~mirror", "run~reverse", "cmu~mirror", "cmu~high", "mixamo~spee
 UNSEEN = ("spin", "cartwheel~front", "punch", "kick", "jump")
 GROUPS = {"clips": CLIPS, "variants": VARIANTS, "unseen": UNSEEN}
 FREE = "-free"
-NOCHECK = "-nocheck"
+WHOLE = "-whole"  # the refinement before the self-check's blends (same run)
 
 
 def tile_cycle(motion: Motion, copies: int, treadmill: bool = True) -> Motion:
@@ -186,10 +186,7 @@ def run_case(spec: str, every: int, noise: float, methods: list[str], settings: 
             if noise == 0:
                 continue  # clean keyframes: nothing to correct
             method = method[: -len(FREE)]
-        check = not method.endswith(NOCHECK)
-        method = method.removesuffix(NOCHECK)
-        s = EstimateSettings(**{"method": method, "free_keys": free, "self_check": check,
-                                **settings})  # fmt: skip
+        s = EstimateSettings(**{"method": method, "free_keys": free, **settings})
         t0 = time.perf_counter()
         est = estimate_motion(body, cam, frames, poses.frames, poses.qpos, fps, s)
         sec = time.perf_counter() - t0
@@ -199,8 +196,14 @@ def run_case(spec: str, every: int, noise: float, methods: list[str], settings: 
         if est.self_check is not None:
             sc = est.self_check
             cell["check"] = {"held_out": sc.held_out, "spline_deg": sc.spline_deg,
-                             "refined_deg": sc.refined_deg, "weights": sc.weights(),
-                             "s_per_frame": sc.seconds / motion.n_frames}  # fmt: skip
+                             "refined_deg": sc.refined_deg, "whole_deg": sc.whole_deg,
+                             "weights": sc.weights()}  # fmt: skip
+            # the refinement taken whole, before the check's blends, and its own time
+            w = evaluate_qpos(est.refined_qpos, np.asarray(motion.qpos), poses.frames,
+                              res.visibility, body)  # fmt: skip
+            row[name + WHOLE] = {"hinge_deg": w.hinge_deg, "occluded_deg": w.occluded_deg,
+                                 "mpjpe_mm": w.mpjpe_mm,
+                                 "s_per_frame": est.refine_seconds / motion.n_frames}  # fmt: skip
         row[name] = cell
     if "spline" in row and "patent" in row:
         row["ratio"] = row["patent"]["hinge_deg"] / row["spline"]["hinge_deg"]
@@ -233,17 +236,18 @@ def summary(rows: list[dict], methods: list[str]) -> str:
     """The table and the summary lines (markdown)."""
     lines = []
     head = ["motion", "frames", "every", "noise", *[f"{m} deg" for m in methods], "ratio",
-            "check spline", "check refined", "s/frame", "no-check s/frame"]  # fmt: skip
+            "whole deg", "check spline", "check refined", "s/frame", "no-check s/frame"]  # fmt: skip
     lines.append("| " + " | ".join(head) + " |")
     lines.append("|" + "---|" * len(head))
     for r in rows:
         p = r.get("patent", {})
         c = p.get("check")
-        nc = r.get("patent" + NOCHECK, {})
+        nc = r.get("patent" + WHOLE, {})
         cells = [r["motion"] + (" (tuned)" if r["tuned"] else ""), str(r["frames"]),
                  str(r["every"]), f"{r['noise_deg']:g}",
                  *[f"{r[m]['hinge_deg']:.2f}" if m in r else "-" for m in methods],
                  f"{r['ratio']:.2f}" if "ratio" in r else "-",
+                 f"{nc['hinge_deg']:.2f}" if nc else "-",
                  f"{c['spline_deg']:.2f}" if c else "-", f"{c['refined_deg']:.2f}" if c else "-",
                  f"{p['s_per_frame']:.2f}" if p else "-",
                  f"{nc['s_per_frame']:.2f}" if nc else "-"]  # fmt: skip
@@ -271,7 +275,7 @@ def summary(rows: list[dict], methods: list[str]) -> str:
         corr = float(np.corrcoef(pred, true)[0, 1])
         lines.append(f"self-check: correlation of its refined figure with the true error "
                      f"{corr:.3f} over {len(checked)} rows")  # fmt: skip
-        whole = "patent" + NOCHECK
+        whole = "patent" + WHOLE
         judged = [r for r in checked if "spline" in r and whole in r]
         if judged:
             agree = [(r["patent"]["check"]["refined_deg"] < r["patent"]["check"]["spline_deg"])

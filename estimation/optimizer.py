@@ -66,7 +66,6 @@ from estimation.link_problem import LinkProblem
 from estimation.occlusion import DepthCache
 from estimation.search import smooth_path
 from estimation.self_check import (
-    TRUST_WEIGHTS,
     LinkTrust,
     SelfCheck,
     choose_weight,
@@ -190,7 +189,8 @@ def blend_links(start: MotionSpline, refined: MotionSpline, weights: dict[str, f
     return refined.with_spline(refined.spline.with_control(c))
 
 
-def _self_check(folds: list[_Run]) -> tuple[dict[str, float], SelfCheck]:
+def _self_check(folds: list[_Run], candidates: tuple[float, ...]
+                ) -> tuple[dict[str, float], SelfCheck]:  # fmt: skip
     """Each link's weight from the folds' held-out errors, and the figures of the check.
 
     For each link and fold, the link's own error at the held-out frames (deg^2, see
@@ -199,21 +199,21 @@ def _self_check(folds: list[_Run]) -> tuple[dict[str, float], SelfCheck]:
     error summed over the folds. The figures are cross-fitted: each fold is scored
     with the weights the other fold's errors pick (a single fold with its own).
     """
-    errs = np.zeros((len(folds), len(LINK_NAMES), len(TRUST_WEIGHTS)))
+    errs = np.zeros((len(folds), len(LINK_NAMES), len(candidates)))
     for i, f in enumerate(folds):
         for li, name in enumerate(LINK_NAMES):
-            for k, w in enumerate(TRUST_WEIGHTS):
+            for k, w in enumerate(candidates):
                 q = blend_links(f.ms0, f.ms, {name: w}).qpos(f.held)
                 errs[i, li, k] = link_sq_errors(q, f.held_qpos, li).sum()
     total = errs.sum(0)
-    weights = {name: choose_weight(total[li]) for li, name in enumerate(LINK_NAMES)}
+    weights = {name: choose_weight(total[li], candidates) for li, name in enumerate(LINK_NAMES)}
     truth = np.concatenate([f.held_qpos for f in folds])
     spline = np.concatenate([f.ms0.qpos(f.held) for f in folds])
     whole = np.concatenate([f.ms.qpos(f.held) for f in folds])
     crossed = []
     for i, f in enumerate(folds):
         other = total - errs[i] if len(folds) > 1 else errs[i]
-        w_i = {name: choose_weight(other[li]) for li, name in enumerate(LINK_NAMES)}
+        w_i = {name: choose_weight(other[li], candidates) for li, name in enumerate(LINK_NAMES)}
         crossed.append(blend_links(f.ms0, f.ms, w_i).qpos(f.held))
     trust = tuple(LinkTrust(name, weights[name], tuple(float(e) for e in total[li]))
                   for li, name in enumerate(LINK_NAMES))  # fmt: skip
@@ -281,11 +281,11 @@ def estimate_motion(
     check = None
     ms = main.ms
     if folds:
-        weights, check = _self_check(folds)
+        weights, check = _self_check(folds, s.trust_weights)
         ms = blend_links(ms0, main.ms, weights)
         if progress:
             kept = [k for k, w in weights.items() if w < 1.0]
             print(f"self-check: image trusted less for {', '.join(kept) or 'no link'}",
                   file=sys.stderr)  # fmt: skip
     return EstimateResult(ms.qpos(all_frames), spline_qpos, reports, time.perf_counter() - start,
-                          renders, s, check)  # fmt: skip
+                          renders, s, check, main.ms.qpos(all_frames), main.seconds)  # fmt: skip

@@ -7,17 +7,25 @@ estimates without them and compares the result with them at the held-out frames:
   and end on one) are split in two alternating folds, so each is held out exactly once;
   with fewer than three keyframes there is nothing to hold out and no check. Every fold
   is estimated with the same settings as the real run, from the keyframes left in it.
-- **Trust per link.** Each fold's refinement is blended with its spline at a few
-  weights ``w`` (:data:`TRUST_WEIGHTS`: 0 keeps the spline, 1 takes the refinement),
-  one link at a time, and each blend's error at the held-out frames is measured on that
-  link's own degrees of freedom (the three hinges of its joint; for the pelvis its
-  orientation, with 1 cm of position counted as 1 degree). A hinge's error depends on
-  its own channels only, so the links can be chosen apart; the refinement being blended
-  is the whole pass, with each link fitted given the refined links above it. The real
-  run's result takes, for each link, the weight with the least squared error summed
+- **Trust per link.** For each link, each fold's result is scored with that link at
+  its spline and at its refinement (:data:`TRUST_WEIGHTS`: 0 keeps the spline, 1 takes
+  the refinement; blends in between are a setting), by the error at the held-out
+  frames of the link's own degrees of freedom (the three hinges of its joint; for the
+  pelvis its orientation, with 1 cm of position counted as 1 degree). A hinge's error
+  depends on its own channels only, so the links can be chosen apart; the refinement
+  scored is the whole pass, each link fitted given the refined links above it. The real
+  run's result takes, for each link, the choice with the least squared error summed
   over the folds. So where the image misleads (a different motion behind the
   keyframes, a link the camera cannot see), the link stays at the spline, and where it
   helps, it is used.
+- **Why not blends by default.** With half the keyframes the spline is much worse than
+  with all of them, while the image's error stays what it is; a blend of two estimates
+  with unrelated errors then beats both at the held-out frames, and the fold picks it,
+  but with every keyframe the spline alone is better. On the tuning clips (walk, run,
+  every 15 frames) the choice among (0, 1), (0, 0.5, 1) and quarters gave the same
+  error within 0.1 degrees; on a video of a different motion behind the keyframes
+  (``tests/estimation/test_generalise.py``) half blends came out 25 % worse than the
+  spline, the choice between the two alone stays within 10 %.
 - **Cross-fitted figures.** Each fold is continued with the weight that the *other*
   fold's errors pick, and the figures reported are the folds' errors at their held-out
   frames with those weights: the choice is never scored on the frames that made it, so
@@ -45,8 +53,9 @@ from scipy.spatial.transform import Rotation
 
 from bodymodel.dynamics import LINK_DOFS
 
-TRUST_WEIGHTS: tuple[float, ...] = (0.0, 0.5, 1.0)
-"""Blends of a link's refinement with its start that the self-check chooses from."""
+TRUST_WEIGHTS: tuple[float, ...] = (0.0, 1.0)
+"""Blends of a link's refinement with its start that the self-check chooses from by
+default (``EstimateSettings.trust_weights``)."""
 _CM_PER_DEG = 1.0  # the pelvis' position error: 1 cm counts as 1 degree
 
 
@@ -150,11 +159,12 @@ class SelfCheck:
         return d
 
 
-def choose_weight(sq_errors: np.ndarray) -> float:
-    """The candidate weight with the least squared error (ties: the one nearest the spline).
+def choose_weight(sq_errors: np.ndarray, candidates: tuple[float, ...] = TRUST_WEIGHTS) -> float:
+    """The candidate weight with the least squared error (ties: the first, the spline's).
 
     Args:
-        sq_errors: (len(TRUST_WEIGHTS),) summed squared errors.
+        sq_errors: (len(candidates),) summed squared errors.
+        candidates: the weights, 0 first.
     """
     e = np.asarray(sq_errors, dtype=np.float64)
-    return float(TRUST_WEIGHTS[int(np.argmin(e))])  # argmin takes the first of equals
+    return float(candidates[int(np.argmin(e))])  # argmin takes the first of equals

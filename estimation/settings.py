@@ -18,7 +18,7 @@ import numpy as np
 
 from bodymodel.errors import InputError
 from estimation import costs
-from estimation.self_check import SelfCheck
+from estimation.self_check import TRUST_WEIGHTS, SelfCheck
 
 METHODS = ("spline", "luminance", "patent")
 OPTIMIZERS = ("scipy", "nlopt")
@@ -77,6 +77,8 @@ class EstimateSettings:
             choose per link how far to move from the spline towards the refinement
             from the error at the held-out frames (:mod:`estimation.self_check`);
             about three times the work.
+        trust_weights: the blends between spline (0) and refinement (1) the self-check
+            chooses from, per link; it must offer 0.
         seed: seed of the sample subsets (and nlopt), so that runs repeat exactly.
     """
 
@@ -110,6 +112,7 @@ class EstimateSettings:
     free_keys: bool = False
     key_sigma_deg: float = 3.0
     self_check: bool = True
+    trust_weights: tuple[float, ...] = TRUST_WEIGHTS
     seed: int = 0
 
     def __post_init__(self) -> None:
@@ -126,6 +129,10 @@ class EstimateSettings:
             v = getattr(self, name)
             if not (np.isfinite(v) and v >= 0):
                 raise InputError(f"{name} must be a number >= 0, got {v}")
+        tw = tuple(float(w) for w in self.trust_weights)
+        if 0.0 not in tw or not all(0.0 <= w <= 1.0 for w in tw):
+            raise InputError(f"trust_weights must lie in 0..1 and include 0, got {tw}")
+        object.__setattr__(self, "trust_weights", tw)
         if not (np.isfinite(self.search_step_deg) and self.search_step_deg > 0):
             raise InputError(f"search_step_deg must be > 0, got {self.search_step_deg}")
         if self.knot_step < 1 or self.max_iter < 1 or self.passes < 1 or self.max_samples < 10:
@@ -159,6 +166,9 @@ class EstimateResult:
         renders: depth/mask renders made.
         settings: the settings used.
         self_check: what the held-out keyframes said (None without the self-check).
+        refined_qpos: (F, 37) the refinement taken whole, before the self-check's
+            per-link blends (``qpos`` itself without the self-check).
+        refine_seconds: the time of the refinement alone, without the self-check (s).
     """
 
     qpos: np.ndarray
@@ -168,6 +178,8 @@ class EstimateResult:
     renders: int
     settings: EstimateSettings
     self_check: SelfCheck | None = None
+    refined_qpos: np.ndarray | None = None
+    refine_seconds: float = 0.0
 
     def report(self) -> dict:
         """JSON-ready report: per level and link, cost before and after, evaluations, seconds."""
@@ -180,6 +192,7 @@ class EstimateResult:
             "frames": n,
             "seconds": self.seconds,
             "seconds_per_frame": self.seconds / max(n, 1),
+            "refine_seconds": self.refine_seconds,
             "renders": self.renders,
             "levels": levels,
             "self_check": None if self.self_check is None else self.self_check.to_json(),

@@ -142,7 +142,7 @@ def test_self_check_is_printed_and_reported(
         "pelvis", "torso", "head", "upper_arm_l", "forearm_l", "upper_arm_r", "forearm_r",
         "thigh_l", "shank_l", "thigh_r", "shank_r",
     }  # fmt: skip
-    assert all(t["weight"] in (0.0, 0.5, 1.0) for t in check["trust"].values())
+    assert all(t["weight"] in (0.0, 1.0) for t in check["trust"].values())
     spline_deg = float(line[0].split("spline ")[1].split(" deg")[0])
     assert abs(spline_deg - check["spline_deg"]) < 0.01
     assert check["whole_deg"] > 0 and check["refined_deg"] > 0
