@@ -18,7 +18,8 @@ Motions (``--motions``, comma-separated; a group name picks its members):
   (left and right swapped), ``~reverse`` (time-reversed), ``~speed1.5`` / ``~speed0.7``
   (played faster or slower at the same frame rate), ``~front``, ``~side``, ``~back``,
   ``~high`` (other camera views; the default is a three-quarter view from the front
-  left). Written ``CLIP~VARIANT[~VARIANT]``; the default set is in ``VARIANTS``.
+  left). Written ``CLIP~VARIANT[~VARIANT]``; the group is ``VARIANTS``, one variant of
+  each kind.
 - ``unseen``: procedural motions of kinds no clip contains
   (:mod:`estimation.procedural`): spin (720 degrees), cartwheel, punch, kick, jump.
 
@@ -42,7 +43,7 @@ The protocol:
     python benchmarks/estimation.py --motions walk --every 15 --noise 3   # one row
     python benchmarks/estimation.py --motions clips,variants,unseen --jobs 2 --json all.json
     python benchmarks/estimation.py --motions unseen --every 15 --noise 3
-    python benchmarks/estimation.py --summary all.json     # the tables again from a JSON
+    python benchmarks/estimation.py --summary a.json,b.json   # the tables again from JSONs
 """
 
 from __future__ import annotations
@@ -79,8 +80,8 @@ from estimation.video import VideoReader  # noqa: E402
 DATA = Path(__file__).resolve().parent.parent / "tests" / "data" / "motions"
 CLIPS = ("walk", "run", "cmu", "mixamo", "mocapbank")
 TUNED = ("walk", "run")
-VARIANTS = ("walk~mirror", "run~reverse", "cmu~mirror", "cmu~high", "mixamo~speed1.5",
-            "mixamo~side", "mocapbank~front", "mocapbank~reverse", "walk~back", "run~speed0.7")  # fmt: skip
+VARIANTS = ("walk~mirror", "run~reverse", "cmu~high", "mixamo~speed1.5", "mixamo~side",
+            "mocapbank~front")  # fmt: skip
 UNSEEN = ("spin", "cartwheel~front", "punch", "kick", "jump")
 GROUPS = {"clips": CLIPS, "variants": VARIANTS, "unseen": UNSEEN}
 FREE = "-free"
@@ -303,13 +304,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--candidates", help="JSON list of settings: leave one clip family out")
     ap.add_argument("--jobs", type=int, default=1, help="rows estimated at once")
     ap.add_argument("--json", help="write the rows here (rewritten after every row)")
-    ap.add_argument("--summary", help="print the tables of a JSON written before, run nothing")
+    ap.add_argument("--summary", help="print the tables of JSON files written before "
+                    "(comma-separated), run nothing")  # fmt: skip
     ap.add_argument("--seed", type=int, default=1)
     args = ap.parse_args(argv)
     methods = args.methods.split(",")
     if args.summary:
-        doc = json.loads(Path(args.summary).read_text())
-        print(summary(doc["rows"], doc["methods"]))
+        docs = [json.loads(Path(p).read_text()) for p in args.summary.split(",")]
+        print(summary([r for d in docs for r in d["rows"]], docs[0]["methods"]))
         return 0
     candidates = json.loads(args.candidates) if args.candidates else [json.loads(args.settings)]
     cases = [(spec, int(k), float(s)) for spec in expand(args.motions)
