@@ -4,8 +4,10 @@
 
 Renders the first 40 frames of a bundled walk at 160x120 with keyframes every 10 frames
 (2 degrees of noise), then estimates every frame twice from the video and the keyframes:
-the Hermite spline alone, and the patent's torque plus luminance optimisation. Prints
-the errors of both against the truth.
+the Hermite spline alone, and the patent's torque plus luminance optimisation with its
+self-check (the inner keyframes held out in two folds decide, link by link, whether
+the refinement or the spline is kept). Prints the errors of both against the truth and
+the self-check's line, which needs no truth.
 """
 
 from __future__ import annotations
@@ -43,3 +45,5 @@ for method in ("spline", "patent"):
     m = evaluate_qpos(result.qpos, truth.qpos, poses.frames, synth.visibility, body)
     print(f"{method:<7} hinge error {m.hinge_deg:5.2f} deg, joint centres {m.mpjpe_mm:5.1f} mm, "
           f"{result.seconds / len(frames):.2f} s per frame")  # fmt: skip
+    if result.self_check is not None:
+        print(f"        {result.self_check.summary()}")
