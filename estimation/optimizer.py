@@ -40,10 +40,15 @@ Depth and masks are rendered once per level (:class:`~estimation.occlusion.Depth
 re-renders only frames whose pose moved by more than ``move_px`` pixels); visibility is
 fixed during one link's solve.
 
+The self-check (:mod:`estimation.self_check`, on by default) runs the same pass twice
+more, each time without half of the inner keyframes, and measures spline and
+refinement at the held-out ones; the result then takes, link by link, the refinement or
+the spline, whichever did better there (:func:`blend_links`).
+
 The modules, in the order they depend on each other: :mod:`estimation.settings`
 (settings and result types) <- :mod:`estimation.prior`, :mod:`estimation.search`,
-:mod:`estimation.video_terms` <- :mod:`estimation.link_problem` <- this driver, which
-re-exports the names that used to live here.
+:mod:`estimation.video_terms` <- :mod:`estimation.link_problem` <- this driver (with
+:mod:`estimation.self_check`), which re-exports the names that used to live here.
 """
 
 from __future__ import annotations
