@@ -44,6 +44,11 @@ The protocol:
     python benchmarks/estimation.py --motions clips,variants,unseen --jobs 2 --json all.json
     python benchmarks/estimation.py --motions unseen --every 15 --noise 3
     python benchmarks/estimation.py --summary a.json,b.json   # the tables again from JSONs
+    python benchmarks/estimation.py --motions clips,variants --shard 0/2 --json a.json &
+    python benchmarks/estimation.py --motions clips,variants --shard 1/2 --json b.json
+
+Rows run the goal case (every 15, 3 deg) first for every motion; ``--resume`` skips the
+rows that JSON files already hold.
 """
 
 from __future__ import annotations
@@ -211,6 +216,12 @@ def run_case(spec: str, every: int, noise: float, methods: list[str], settings: 
     return row
 
 
+def _row_order(r: dict) -> tuple:
+    """Tuned clips first, then held-out ones, then the unseen; by spacing and noise."""
+    kind = 0 if r["tuned"] else (2 if r["family"] in UNSEEN else 1)
+    return (kind, r["motion"], r["every"], r["noise_deg"])
+
+
 def _case_line(r: dict) -> str:
     parts = [f"{r['motion']} every {r['every']} noise {r['noise_deg']:g}:"]
     for k, v in r.items():
@@ -306,17 +317,32 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--json", help="write the rows here (rewritten after every row)")
     ap.add_argument("--summary", help="print the tables of JSON files written before "
                     "(comma-separated), run nothing")  # fmt: skip
+    ap.add_argument("--shard", help="I/N: run every N-th row from the I-th (several processes)")
+    ap.add_argument("--resume", help="JSON files of rows already done (comma-separated): "
+                    "those rows are not run again, and are kept in the output")  # fmt: skip
     ap.add_argument("--seed", type=int, default=1)
     args = ap.parse_args(argv)
     methods = args.methods.split(",")
     if args.summary:
         docs = [json.loads(Path(p).read_text()) for p in args.summary.split(",")]
-        print(summary([r for d in docs for r in d["rows"]], docs[0]["methods"]))
+        rows = {(r["motion"], r["every"], r["noise_deg"]): r for d in docs for r in d["rows"]}
+        print(summary(sorted(rows.values(), key=_row_order), docs[0]["methods"]))
         return 0
     candidates = json.loads(args.candidates) if args.candidates else [json.loads(args.settings)]
-    cases = [(spec, int(k), float(s)) for spec in expand(args.motions)
-             for k in args.every.split(",") for s in args.noise.split(",")]  # fmt: skip
-    rows_by_candidate: list[list[dict]] = [[] for _ in candidates]
+    grid = [(int(k), float(s)) for k in args.every.split(",") for s in args.noise.split(",")]
+    # the goal case first, so that a run cut short still has it for every motion
+    grid.sort(key=lambda g: (g != (15, 3.0), g))
+    cases = [(spec, k, s) for k, s in grid for spec in expand(args.motions)]
+    if args.shard:
+        i, n = (int(x) for x in args.shard.split("/"))
+        cases = cases[i::n]
+    done: list[dict] = []
+    if args.resume:
+        done = [r for p in args.resume.split(",") if Path(p).exists()
+                for r in json.loads(Path(p).read_text())["rows"]]  # fmt: skip
+        have = {(r["motion"], r["every"], r["noise_deg"]) for r in done}
+        cases = [c for c in cases if c not in have]
+    rows_by_candidate: list[list[dict]] = [list(done) for _ in candidates]
     jobs = [(ci, c) for ci in range(len(candidates)) for c in cases]
     t0 = time.perf_counter()
     with ProcessPoolExecutor(max_workers=max(1, args.jobs)) as pool:

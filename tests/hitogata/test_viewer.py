@@ -137,7 +137,15 @@ def test_viewer_under_xvfb_plays_and_keys_change_the_frame(tmp_path) -> None:
             window = _xdotool(display, "search", "--name", "MuJoCo").split("\n")[0]
             time.sleep(0.3)
         assert window, f"no viewer window: {viewer.stderr.read() if viewer.poll() else ''}"
-        time.sleep(1.5)  # let it play
+        # let it play: wait until the screen changes between two grabs (a loaded
+        # machine can take seconds to draw the first frames; a fixed wait then flakes)
+        first = _screenshot(display, tmp_path / "w.png")
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline:
+            time.sleep(0.5)
+            if np.abs(_screenshot(display, tmp_path / "w.png").astype(int) - first).any():
+                break
+        time.sleep(0.5)
         _xdotool(display, "windowfocus", window)
         for key in ("space", "Right", "Right", "Right"):
             _xdotool(display, "key", key)
