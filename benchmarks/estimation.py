@@ -176,7 +176,7 @@ def run_case(spec: str, every: int, noise: float, methods: list[str], settings: 
     """One row: synthesise, estimate with every method, score."""
     motion, view = make_motion(spec)
     body = get_body(motion.body)
-    cam = framing_camera(motion, 320, 240, **VIEWS[view]) if view else None
+    cam = framing_camera(motion, 320, 240, *VIEWS[view]) if view else None
     with tempfile.TemporaryDirectory() as tmp:
         res = synthesise(motion, tmp, every=every, noise_deg=noise, camera=cam, seed=seed)
         with VideoReader(res.video) as v:
