@@ -203,7 +203,8 @@ def run_case(spec: str, every: int, noise: float, methods: list[str], settings: 
             sc = est.self_check
             cell["check"] = {"held_out": sc.held_out, "spline_deg": sc.spline_deg,
                              "refined_deg": sc.refined_deg, "whole_deg": sc.whole_deg,
-                             "weights": sc.weights()}  # fmt: skip
+                             "weights": sc.weights(),
+                             "sq_errors": {t.link: t.sq_errors for t in sc.trust}}  # fmt: skip
             # the refinement taken whole, before the check's blends, and its own time
             w = evaluate_qpos(est.refined_qpos, np.asarray(motion.qpos), poses.frames,
                               res.visibility, body)  # fmt: skip
