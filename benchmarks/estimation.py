@@ -217,9 +217,13 @@ def run_case(spec: str, every: int, noise: float, methods: list[str], settings: 
     return row
 
 
+def _unseen(r: dict) -> bool:
+    return r["family"] in {u.split("~")[0] for u in UNSEEN}
+
+
 def _row_order(r: dict) -> tuple:
     """Tuned clips first, then held-out ones, then the unseen; by spacing and noise."""
-    kind = 0 if r["tuned"] else (2 if r["family"] in UNSEEN else 1)
+    kind = 0 if r["tuned"] else (2 if _unseen(r) else 1)
     return (kind, r["motion"], r["every"], r["noise_deg"])
 
 
@@ -267,6 +271,7 @@ def summary(rows: list[dict], methods: list[str]) -> str:
         lines.append("| " + " | ".join(cells) + " |")
     lines.append("")
     for label, sel in (("held-out", [r for r in rows if not r["tuned"]]),
+                       ("of which motions no clip contains", [r for r in rows if _unseen(r)]),
                        ("tuned (walk, run and their variants)", [r for r in rows if r["tuned"]]),
                        ("all", rows)):  # fmt: skip
         rat = np.array([r["ratio"] for r in sel if "ratio" in r])
