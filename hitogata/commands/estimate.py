@@ -53,8 +53,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--no-self-check", action="store_true",
                    help="skip the self-check (inner keyframes held out in two folds to measure "
-                   "the estimate and choose per link how far to trust the image); about a third "
-                   "of the time")  # fmt: skip
+                   "the estimate and choose per link between spline and refinement); without "
+                   "it an estimate takes about a third of the time")  # fmt: skip
     p.add_argument("--free-keys", action="store_true",
                    help="let keyframe values move (for hand-set keyframes a few degrees off)")  # fmt: skip
     p.add_argument("--scale", type=float, default=1.0,
