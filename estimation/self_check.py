@@ -26,9 +26,9 @@ estimates without them and compares the result with them at the held-out frames:
   error within 0.1 degrees; on a video of a different motion behind the keyframes
   (``tests/estimation/test_generalise.py``) half blends came out 25 % worse than the
   spline, the choice between the two alone stays within 10 %.
-- **Cross-fitted figures.** Each fold is continued with the weight that the *other*
-  fold's errors pick, and the figures reported are the folds' errors at their held-out
-  frames with those weights: the choice is never scored on the frames that made it, so
+- **Cross-fitted figures.** Each fold is scored with the choices that the *other*
+  fold's errors make, and the figures reported are the folds' errors at their held-out
+  frames with those choices: a choice is never scored on the frames that made it, so
   the refined figure is not flattered by the selection.
 - **Noisy keyframes.** A hand-set keyframe is a few degrees off, so a held-out keyframe
   is a noisy measurement of the truth. The choice compares squared errors: noise that is
@@ -40,8 +40,10 @@ estimates without them and compares the result with them at the held-out frames:
 
 Held-out keyframes double the spacing of the keyframes that remain, so the self-check
 measures the method at twice the user's spacing: its figures are larger than the error
-of the real run. They rank spline and refinement, and they correlate with the real
-error (see the README's benchmark).
+of the real run. They correlate with the real error, and their verdict (refinement
+better than the spline or not) matched the truth in about two benchmark rows of three:
+where the refinement helps with every keyframe but not with half of them, the check
+keeps the spline and loses that gain (see the README's benchmark).
 """
 
 from __future__ import annotations
