@@ -132,18 +132,17 @@ def _new_run(terms: VideoTerms, renderer: BodyRenderer, s: EstimateSettings, key
 
 
 def _solve_link(run: _Run, s: EstimateSettings, li: int, fps: float
-                ) -> tuple[LinkProblem, np.ndarray, int, dict[str, float]]:  # fmt: skip
-    """Solve one link in one run: ``(problem, solution x, evaluations, terms at the start)``."""
+                ) -> tuple[LinkProblem, np.ndarray, float, float, int]:  # fmt: skip
+    """Solve one link in one run: ``(problem, solution x, cost before, cost after, evaluations)``."""
     prob = LinkProblem(run.terms, s, run.ms, run.ms0, li, run.keys, fps)
-    before = prob.terms(prob.x0)
     start_x, n_coarse = None, 0
     if s.coarse_blur_px > 0:
         # coarse to fine: a blurred image first widens the basin of attraction (a shank
         # can be 10 pixels off the spline)
         coarse = LinkProblem(run.terms, s, run.ms, run.ms0, li, run.keys, fps, coarse=True)
         start_x, _, _, n_coarse = coarse.solve()
-    x, _, _, nfev = prob.solve(start_x)
-    return prob, x, nfev + n_coarse, before
+    x, c0, c1, nfev = prob.solve(start_x)
+    return prob, x, c0, c1, nfev + n_coarse
 
 
 def _refine(run: _Run, s: EstimateSettings, fps: float, reports: list[LinkReport] | None = None,
@@ -157,13 +156,12 @@ def _refine(run: _Run, s: EstimateSettings, fps: float, reports: list[LinkReport
             for name in links_at_level(level):
                 t0 = time.perf_counter()
                 li = LINK_NAMES.index(name)
-                prob, x, nfev, before = _solve_link(run, s, li, fps)
-                c0, c1 = prob.cost(prob.x0), prob.cost(x)
+                prob, x, c0, c1, nfev = _solve_link(run, s, li, fps)
                 run.ms = prob.updated(x)
                 if reports is None:
-                    continue
+                    continue  # a self-check fold: no report, so no terms to score
                 rep = LinkReport(level, name, c0, c1, nfev, time.perf_counter() - t0, len(x),
-                                 before, prob.terms(x))  # fmt: skip
+                                 prob.terms(prob.x0), prob.terms(x))  # fmt: skip
                 reports.append(rep)
                 if progress:
                     print(f"pass {p + 1} level {level} {name:12s} cost {c0:.4g} -> {c1:.4g} "
