@@ -46,9 +46,12 @@ from estimation.video import VideoReader  # noqa: E402
 from estimation.video_terms import VideoTerms  # noqa: E402
 
 
-def link_values(ms: MotionSpline, qpos: np.ndarray, link: int) -> np.ndarray:
-    """(F, nch) a link's channel values of poses (F, 37) in the frame of ``ms``."""
-    v = ms.qpos_to_values(qpos, np.arange(len(qpos)))
+def link_values(ms: MotionSpline, qpos: np.ndarray, link: int,
+                frames: np.ndarray | None = None) -> np.ndarray:  # fmt: skip
+    """(F, nch) a link's channel values of poses (F, 37) at ``frames`` (default 0..F-1)
+    in the frame of ``ms``."""
+    frames = np.arange(len(qpos)) if frames is None else frames
+    v = ms.qpos_to_values(qpos, frames)
     return v[:, LINK_DOFS[link].start : LINK_DOFS[link].stop]
 
 
@@ -61,6 +64,7 @@ def objective_table(body, camera, frames, keys, key_qpos, truth, est, spline, fp
     with BodyRenderer(body, camera, fast=True) as renderer:
         terms = VideoTerms(body, camera, frames, s, renderer)
         terms.cache.update(truth)
+        given = key_qpos_full(truth, keys, key_qpos)  # the keyframes the estimator had
         for li, lk in enumerate(LINKS):
             prob = LinkProblem(terms, s, ms_truth, ms_truth, li, keys, fps)
             scores = {}
@@ -69,7 +73,7 @@ def objective_table(body, camera, frames, keys, key_qpos, truth, est, spline, fp
                 # so the keyframe rows are those; the torques are of the motion itself
                 v = link_values(ms_truth, q, li)
                 lum_v = v.copy()
-                lum_v[keys] = link_values(ms_truth, key_qpos_full(truth, keys, key_qpos), li)[keys]
+                lum_v[keys] = link_values(ms_truth, given[keys], li, keys)
                 scores[name] = prob.data_terms(lum_v, v)
             cols = np.arange(LINK_DOFS[li].start, LINK_DOFS[li].stop) + 1
             if li == 0:
