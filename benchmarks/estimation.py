@@ -72,13 +72,16 @@ sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 
 from bodymodel.body import get_body  # noqa: E402
 from bodymodel.camera import Camera  # noqa: E402
+from bodymodel.dynamics import LINK_DOFS  # noqa: E402
 from bodymodel.motion import Motion  # noqa: E402
 from bodymodel.poses import load_poses  # noqa: E402
 from bodymodel.retarget import import_motion  # noqa: E402
+from bodymodel.skeleton import LINK_NAMES  # noqa: E402
 from bodymodel.variants import mirror, retime, reverse  # noqa: E402
 from estimation.evaluate import evaluate_qpos  # noqa: E402
 from estimation.optimizer import EstimateSettings, estimate_motion  # noqa: E402
 from estimation.procedural import PROCEDURAL  # noqa: E402
+from estimation.self_check import choose_weight  # noqa: E402
 from estimation.synth import VIEWS, framing_camera, synthesise  # noqa: E402
 from estimation.video import VideoReader  # noqa: E402
 
@@ -204,7 +207,11 @@ def run_case(spec: str, every: int, noise: float, methods: list[str], settings: 
             cell["check"] = {"held_out": sc.held_out, "spline_deg": sc.spline_deg,
                              "refined_deg": sc.refined_deg, "whole_deg": sc.whole_deg,
                              "weights": sc.weights(),
-                             "sq_errors": {t.link: t.sq_errors for t in sc.trust}}  # fmt: skip
+                             "sq_errors": {t.link: t.sq_errors for t in sc.trust},
+                             "key_errors": {t.link: t.key_errors for t in sc.trust},
+                             "link_abs": link_abs_errors(est.spline_qpos, est.refined_qpos,
+                                                         np.asarray(motion.qpos), poses.frames),
+                             }  # fmt: skip
             # the refinement taken whole, before the check's blends, and its own time
             w = evaluate_qpos(est.refined_qpos, np.asarray(motion.qpos), poses.frames,
                               res.visibility, body)  # fmt: skip
@@ -215,6 +222,65 @@ def run_case(spec: str, every: int, noise: float, methods: list[str], settings: 
     if "spline" in row and "patent" in row:
         row["ratio"] = row["patent"]["hinge_deg"] / row["spline"]["hinge_deg"]
     return row
+
+
+def link_abs_errors(spline: np.ndarray, whole: np.ndarray, truth: np.ndarray,
+                    key_frames: np.ndarray) -> dict[str, list[float]]:  # fmt: skip
+    """Per link, summed absolute hinge error (deg) of spline and whole refinement.
+
+    Over the non-keyframes and the link's three hinges; divided by 30 times the number
+    of non-keyframes, the sum over links is ``hinge_deg``. A checked estimate takes each
+    link from one of the two, so :func:`replay` rebuilds its ``hinge_deg`` for any
+    decision rule exactly (the pelvis has no hinges: it only counts through its
+    children's fit, which the replay cannot see, and is left out).
+    """
+    rest = np.setdiff1d(np.arange(len(truth)), key_frames)
+    out = {}
+    for li, name in enumerate(LINK_NAMES[1:], start=1):
+        cols = np.arange(LINK_DOFS[li].start, LINK_DOFS[li].stop) + 1
+        out[name] = [float(np.degrees(np.abs(q[rest][:, cols] - truth[rest][:, cols])).sum())
+                     for q in (spline, whole)]  # fmt: skip
+    out["_count"] = [float(30 * len(rest))] * 2
+    return out
+
+
+def replay(row: dict, z: float) -> float | None:
+    """The checked estimate's ``hinge_deg`` had the self-check used margin ``z``.
+
+    From the row's held-out keyframe errors (the same rule as the estimator's,
+    :func:`~estimation.self_check.choose_weight`, weights 0 and 1) and its per-link
+    errors of spline and whole refinement; None for rows without them.
+    """
+    c = row.get("patent", {}).get("check") or {}
+    if "link_abs" not in c:
+        return None
+    la = c["link_abs"]
+    total = 0.0
+    for name in LINK_NAMES[1:]:
+        w = choose_weight(np.asarray(c["key_errors"][name]), (0.0, 1.0), z)
+        total += la[name][int(w)]
+    return total / la["_count"][0]
+
+
+def replay_lines(rows: list[dict], zs: list[float]) -> list[str]:
+    """Summary lines of the replayed checked estimate per margin, tuned and held out."""
+    lines = []
+    for z in zs:
+        for label, tuned in (("tuned", True), ("held-out", False)):
+            rat, goal = [], []
+            for r in rows:
+                h = replay(r, z)
+                if h is None or r["tuned"] != tuned:
+                    continue
+                rat.append(h / r["spline"]["hinge_deg"])
+                if r["every"] == 15 and r["noise_deg"] == 3:
+                    goal.append(rat[-1])
+            if rat:
+                a = np.array(rat)
+                lines.append(f"replay z={z:g} {label}: {len(a)} rows, worst {a.max():.3f}, mean "
+                             f"{a.mean():.3f}, above 1.0: {(a > 1.0 + 1e-9).sum()}, every 15 "
+                             f"noise 3: mean {np.mean(goal) if goal else float('nan'):.3f}")  # fmt: skip
+    return lines
 
 
 def _unseen(r: dict) -> bool:
@@ -326,6 +392,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--shard", help="I/N: run every N-th row from the I-th (several processes)")
     ap.add_argument("--resume", help="JSON files of rows already done (comma-separated): "
                     "those rows are not run again, and are kept in the output")  # fmt: skip
+    ap.add_argument("--replay", help="with --summary: margins z of the self-check "
+                    "(comma-separated) to replay the checked estimate with")  # fmt: skip
     ap.add_argument("--seed", type=int, default=1)
     args = ap.parse_args(argv)
     methods = args.methods.split(",")
@@ -333,6 +401,9 @@ def main(argv: list[str] | None = None) -> int:
         docs = [json.loads(Path(p).read_text()) for p in args.summary.split(",")]
         rows = {(r["motion"], r["every"], r["noise_deg"]): r for d in docs for r in d["rows"]}
         print(summary(sorted(rows.values(), key=_row_order), docs[0]["methods"]))
+        if args.replay:
+            print("\n".join(replay_lines(list(rows.values()),
+                                          [float(z) for z in args.replay.split(",")])))
         return 0
     candidates = json.loads(args.candidates) if args.candidates else [json.loads(args.settings)]
     grid = [(int(k), float(s)) for k in args.every.split(",") for s in args.noise.split(",")]

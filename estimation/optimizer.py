@@ -192,37 +192,43 @@ def blend_links(start: MotionSpline, refined: MotionSpline, weights: dict[str, f
     return refined.with_spline(refined.spline.with_control(c))
 
 
-def _self_check(folds: list[_Run], candidates: tuple[float, ...]
+def _self_check(folds: list[_Run], candidates: tuple[float, ...], z: float
                 ) -> tuple[dict[str, float], SelfCheck]:  # fmt: skip
     """Each link's weight from the folds' held-out errors, and the figures of the check.
 
-    For each link and fold, the link's own error at the held-out frames (deg^2, see
+    For each link and fold, the link's own error at each held-out frame (deg^2, see
     :func:`~estimation.self_check.link_sq_errors`) of each blend between the fold's
-    spline and its refinement; the real run takes, per link, the weight with the least
-    error summed over the folds. The figures are cross-fitted: each fold is scored
-    with the weights the other fold's errors pick (a single fold with its own).
+    spline and its refinement; the real run takes, per link, the weight that
+    :func:`~estimation.self_check.choose_weight` picks from the folds' keyframes
+    together. The figures are cross-fitted: each fold is scored with the weights the
+    other fold's errors pick (a single fold with its own).
     """
-    errs = np.zeros((len(folds), len(LINK_NAMES), len(candidates)))
-    for i, f in enumerate(folds):
-        for li, name in enumerate(LINK_NAMES):
-            for k, w in enumerate(candidates):
-                q = blend_links(f.ms0, f.ms, {name: w}).qpos(f.held)
-                errs[i, li, k] = link_sq_errors(q, f.held_qpos, li).sum()
-    total = errs.sum(0)
-    weights = {name: choose_weight(total[li], candidates) for li, name in enumerate(LINK_NAMES)}
+    # errs[i][li]: (n_held of fold i, len(candidates))
+    errs = [[np.stack([link_sq_errors(blend_links(f.ms0, f.ms, {name: w}).qpos(f.held),
+                                      f.held_qpos, li) for w in candidates], axis=1)
+             for li, name in enumerate(LINK_NAMES)] for f in folds]  # fmt: skip
+
+    def pick(fold_ids: list[int]) -> dict[str, float]:
+        return {name: choose_weight(np.concatenate([errs[i][li] for i in fold_ids]),
+                                    candidates, z) for li, name in enumerate(LINK_NAMES)}  # fmt: skip
+
+    everyone = list(range(len(folds)))
+    weights = pick(everyone)
     truth = np.concatenate([f.held_qpos for f in folds])
     spline = np.concatenate([f.ms0.qpos(f.held) for f in folds])
     whole = np.concatenate([f.ms.qpos(f.held) for f in folds])
     crossed = []
     for i, f in enumerate(folds):
-        other = total - errs[i] if len(folds) > 1 else errs[i]
-        w_i = {name: choose_weight(other[li], candidates) for li, name in enumerate(LINK_NAMES)}
+        w_i = pick([j for j in everyone if j != i] or [i])
         crossed.append(blend_links(f.ms0, f.ms, w_i).qpos(f.held))
-    trust = tuple(LinkTrust(name, weights[name], tuple(float(e) for e in total[li]))
-                  for li, name in enumerate(LINK_NAMES))  # fmt: skip
+    trust = []
+    for li, name in enumerate(LINK_NAMES):
+        e = np.concatenate([errs[i][li] for i in everyone])
+        trust.append(LinkTrust(name, weights[name], tuple(float(v) for v in e.sum(0)),
+                               tuple(tuple(float(v) for v in row) for row in e)))  # fmt: skip
     check = SelfCheck(len(truth), len(folds), hinge_abs_deg(spline, truth),
                       hinge_abs_deg(np.concatenate(crossed), truth), hinge_abs_deg(whole, truth),
-                      trust, sum(f.seconds for f in folds))  # fmt: skip
+                      tuple(trust), sum(f.seconds for f in folds))  # fmt: skip
     return weights, check
 
 
@@ -284,7 +290,7 @@ def estimate_motion(
     check = None
     ms = main.ms
     if folds:
-        weights, check = _self_check(folds, s.trust_weights)
+        weights, check = _self_check(folds, s.trust_weights, s.trust_z)
         ms = blend_links(ms0, main.ms, weights)
         if progress:
             kept = [k for k, w in weights.items() if w < 1.0]

@@ -58,6 +58,9 @@ from bodymodel.dynamics import LINK_DOFS
 TRUST_WEIGHTS: tuple[float, ...] = (0.0, 1.0)
 """Blends of a link's refinement with its start that the self-check chooses from by
 default (``EstimateSettings.trust_weights``)."""
+TRUST_Z: float = 0.0
+"""The self-check's margin: the refinement of a link is taken only if its mean gain at
+the held-out keyframes exceeds this many standard errors (:func:`choose_weight`)."""
 _CM_PER_DEG = 1.0  # the pelvis' position error: 1 cm counts as 1 degree
 
 
@@ -111,11 +114,14 @@ class LinkTrust:
         weight: the chosen blend (0: the spline, 1: the refinement).
         sq_errors: summed squared error (deg^2) at the held-out frames per candidate
             weight, over the folds (the order of :data:`TRUST_WEIGHTS`).
+        key_errors: the same per held-out keyframe, (n_held, n_candidates) as nested
+            tuples, the folds' keyframes one after the other.
     """
 
     link: str
     weight: float
     sq_errors: tuple[float, ...]
+    key_errors: tuple[tuple[float, ...], ...] = ()
 
 
 @dataclass(frozen=True)
@@ -156,17 +162,37 @@ class SelfCheck:
     def to_json(self) -> dict:
         d = asdict(self)
         d["trust"] = {
-            t.link: {"weight": t.weight, "sq_errors": list(t.sq_errors)} for t in self.trust
+            t.link: {"weight": t.weight, "sq_errors": list(t.sq_errors),
+                     "key_errors": [list(e) for e in t.key_errors]}
+            for t in self.trust
         }
         return d
 
 
-def choose_weight(sq_errors: np.ndarray, candidates: tuple[float, ...] = TRUST_WEIGHTS) -> float:
-    """The candidate weight with the least squared error (ties: the first, the spline's).
+def choose_weight(key_errors: np.ndarray, candidates: tuple[float, ...] = TRUST_WEIGHTS,
+                  z: float = TRUST_Z) -> float:  # fmt: skip
+    """The weight to trust the image with, from the errors at the held-out keyframes.
+
+    The candidate with the least squared error summed over the keyframes, but a
+    candidate other than the spline's (0) only if it beats the spline significantly:
+    its mean improvement per keyframe must exceed ``z`` standard errors of that mean
+    (a one-sided paired test over the keyframes). Otherwise the spline is kept. With
+    ``z = 0`` this is the plain least error; with fewer than two keyframes and
+    ``z > 0`` no gain can be shown, and the spline is kept.
 
     Args:
-        sq_errors: (len(candidates),) summed squared errors.
+        key_errors: (n, len(candidates)) squared errors per held-out keyframe, or
+            (len(candidates),) sums (a single measurement: then only ``z = 0`` can move
+            away from the spline).
         candidates: the weights, 0 first.
+        z: the margin in standard errors (:data:`TRUST_Z` by default).
     """
-    e = np.asarray(sq_errors, dtype=np.float64)
-    return float(candidates[int(np.argmin(e))])  # argmin takes the first of equals
+    e = np.atleast_2d(np.asarray(key_errors, dtype=np.float64))
+    best = int(np.argmin(e.sum(0)))  # argmin takes the first of equals: the spline's
+    if best == 0 or z <= 0:
+        return float(candidates[best])
+    if len(e) < 2:
+        return float(candidates[0])
+    d = e[:, 0] - e[:, best]  # the gain at each keyframe (deg^2)
+    se = d.std(ddof=1) / np.sqrt(len(d))
+    return float(candidates[best] if d.mean() > z * se else candidates[0])

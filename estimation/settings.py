@@ -18,7 +18,7 @@ import numpy as np
 
 from bodymodel.errors import InputError
 from estimation import costs
-from estimation.self_check import TRUST_WEIGHTS, SelfCheck
+from estimation.self_check import TRUST_WEIGHTS, TRUST_Z, SelfCheck
 
 METHODS = ("spline", "luminance", "patent")
 OPTIMIZERS = ("scipy", "nlopt")
@@ -79,6 +79,9 @@ class EstimateSettings:
             about three times the work.
         trust_weights: the blends between spline (0) and refinement (1) the self-check
             chooses from, per link; it must offer 0.
+        trust_z: how sure the self-check must be before it moves a link from the
+            spline: the refinement's mean gain at the held-out keyframes must exceed
+            this many standard errors (0: the least error decides).
         seed: seed of the sample subsets (and nlopt), so that runs repeat exactly.
     """
 
@@ -113,6 +116,7 @@ class EstimateSettings:
     key_sigma_deg: float = 3.0
     self_check: bool = True
     trust_weights: tuple[float, ...] = TRUST_WEIGHTS
+    trust_z: float = TRUST_Z
     seed: int = 0
 
     def __post_init__(self) -> None:
@@ -125,7 +129,7 @@ class EstimateSettings:
                 )
         for name in ("alpha", "beta", "silhouette", "prior", "depth_prior", "blur_px",
                      "coarse_blur_px", "move_px", "search_deg", "search_root_deg",
-                     "search_root_m", "search_smooth"):  # fmt: skip
+                     "search_root_m", "search_smooth", "trust_z"):  # fmt: skip
             v = getattr(self, name)
             if not (np.isfinite(v) and v >= 0):
                 raise InputError(f"{name} must be a number >= 0, got {v}")
