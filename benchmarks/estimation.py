@@ -263,23 +263,46 @@ def replay(row: dict, z: float) -> float | None:
 
 
 def replay_lines(rows: list[dict], zs: list[float]) -> list[str]:
-    """Summary lines of the replayed checked estimate per margin, tuned and held out."""
+    """Summary lines of the replayed checked estimate per margin, and a margin chosen
+    leaving each clip family out.
+
+    Per margin: worst and mean ratio checked / spline, rows above 1.0, and the mean at
+    every 15 frames with 3 deg of noise, for tuned and held-out rows apart. Then, for
+    each family, the margin with the least mean ratio on all *other* families' rows,
+    and that family's rows replayed with it: no family's figure comes from a margin
+    chosen on it.
+    """
+    rows = [r for r in rows if replay(r, 0.0) is not None]
+    ratio = {z: [replay(r, z) / r["spline"]["hinge_deg"] for r in rows] for z in zs}
+
+    def stats(label: str, sel: list[int], rat: list[float]) -> str:
+        a = np.array([rat[i] for i in sel])
+        goal = [rat[i] for i in sel if rows[i]["every"] == 15 and rows[i]["noise_deg"] == 3]
+        return (f"{label}: {len(a)} rows, worst {a.max():.3f}, mean {a.mean():.3f}, above 1.0: "
+                f"{(a > 1.0 + 1e-9).sum()}, every 15 noise 3: mean "
+                f"{np.mean(goal) if goal else float('nan'):.3f} ({len(goal)} rows)")  # fmt: skip
+
     lines = []
+    tuned = [i for i, r in enumerate(rows) if r["tuned"]]
+    held = [i for i, r in enumerate(rows) if not r["tuned"]]
     for z in zs:
-        for label, tuned in (("tuned", True), ("held-out", False)):
-            rat, goal = [], []
-            for r in rows:
-                h = replay(r, z)
-                if h is None or r["tuned"] != tuned:
-                    continue
-                rat.append(h / r["spline"]["hinge_deg"])
-                if r["every"] == 15 and r["noise_deg"] == 3:
-                    goal.append(rat[-1])
-            if rat:
-                a = np.array(rat)
-                lines.append(f"replay z={z:g} {label}: {len(a)} rows, worst {a.max():.3f}, mean "
-                             f"{a.mean():.3f}, above 1.0: {(a > 1.0 + 1e-9).sum()}, every 15 "
-                             f"noise 3: mean {np.mean(goal) if goal else float('nan'):.3f}")  # fmt: skip
+        for label, sel in (("tuned", tuned), ("held-out", held)):
+            if sel:
+                lines.append(stats(f"replay z={z:g} {label}", sel, ratio[z]))
+    families = sorted({r["family"] for r in rows})
+    chosen, lofo = {}, [0.0] * len(rows)
+    for fam in families:
+        others = [i for i, r in enumerate(rows) if r["family"] != fam] or list(range(len(rows)))
+        z = min(zs, key=lambda z: float(np.mean([ratio[z][i] for i in others])))
+        chosen[fam] = z
+        for i, r in enumerate(rows):
+            if r["family"] == fam:
+                lofo[i] = ratio[z][i]
+    lines.append("margin chosen leaving each family out (least mean ratio on the others): "
+                 + ", ".join(f"{f} {z:g}" for f, z in chosen.items()))  # fmt: skip
+    for label, sel in (("tuned", tuned), ("held-out", held), ("all", list(range(len(rows))))):
+        if sel:
+            lines.append(stats(f"leave-one-family-out {label}", sel, lofo))
     return lines
 
 

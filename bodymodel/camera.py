@@ -26,6 +26,10 @@ A camera file is JSON::
   ``[0, 0, 1]``); or ``position`` with ``rotation``, a 3x3 camera-to-world matrix given
   as three rows, whose columns are the camera x (right), y (down) and z (optical axis)
   in world coordinates.
+- ``distortion`` (optional): OpenCV lens distortion coefficients ``[k1, k2, p1, p2,
+  k3, ...]`` of the camera that filmed the video (from ``hitogata camera --from``). The
+  camera itself stays the pinhole of the undistorted image: frames and 2D points are
+  undistorted on reading (:mod:`bodymodel.calibration`).
 
 The world is the body's: x forward, y to the body's left, z up, metres.
 
@@ -111,6 +115,9 @@ class Camera:
         rotation: (3, 3) camera-to-world rotation, read-only: its columns are the camera
             x (right), y (down) and z (optical axis) in world coordinates.
         position: (3,) camera centre in the world (m), read-only.
+        distortion: OpenCV distortion coefficients of the lens (4, 5, 8, 12 or 14 of
+            them; empty for none). Projection ignores them: it is the pinhole of the
+            undistorted image, which readers make (:mod:`bodymodel.calibration`).
     """
 
     width: int
@@ -121,6 +128,7 @@ class Camera:
     cy: float
     rotation: np.ndarray = field(repr=False)
     position: np.ndarray
+    distortion: tuple[float, ...] = ()
 
     def __post_init__(self) -> None:
         for name in ("width", "height"):
@@ -145,6 +153,12 @@ class Camera:
             )
         object.__setattr__(self, "rotation", rot)
         object.__setattr__(self, "position", pos)
+        dist = tuple(float(v) for v in self.distortion)
+        if len(dist) not in (0, 4, 5, 8, 12, 14) or not all(math.isfinite(v) for v in dist):
+            raise InputError(
+                f"camera distortion must be 4, 5, 8, 12 or 14 finite numbers, got {dist}"
+            )
+        object.__setattr__(self, "distortion", dist if any(dist) else ())
 
     # --- construction -------------------------------------------------------------------
 
@@ -390,6 +404,7 @@ class Camera:
             "cy": self.cy,
             "position": self.position.tolist(),
             "rotation": self.rotation.tolist(),
+            **({"distortion": list(self.distortion)} if self.distortion else {}),
         }
 
     @classmethod
@@ -455,7 +470,15 @@ class Camera:
                 rotation = look_at_rotation(position, vector("look_at", (3,)), up)
             else:
                 raise InputError(f"{source}: missing field 'look_at' (or 'rotation')")
-            return cls(w, h, fx, fy, cx, cy, rotation, position)
+            dist = ()
+            if "distortion" in doc:
+                d = doc["distortion"]
+                if not isinstance(d, list) or not all(
+                    isinstance(v, Real) and not isinstance(v, bool) for v in d
+                ):
+                    raise InputError(f"field 'distortion' must be a list of numbers, got {d!r}")
+                dist = tuple(float(v) for v in d)
+            return cls(w, h, fx, fy, cx, cy, rotation, position, dist)
         except InputError as exc:
             msg = str(exc)
             raise InputError(msg if msg.startswith(source) else f"{source}: {msg}") from None

@@ -19,6 +19,8 @@ import cv2
 import imageio_ffmpeg
 import numpy as np
 
+from bodymodel.calibration import undistort_maps
+from bodymodel.camera import Camera
 from bodymodel.errors import InputError
 from bodymodel.fileio import require_file
 
@@ -44,6 +46,10 @@ class VideoReader:
         stop: one past its last frame (default: the end of the video).
         weights: ``"bt601"`` or ``"bt709"``, the luminance weights.
         window: most decoded frames kept in memory.
+        camera: the camera that filmed the video, at the file's size; when it has lens
+            distortion, every frame is undistorted through it (``cv2.remap``, bilinear)
+            before scaling, so that the frames fit its pinhole
+            (:mod:`bodymodel.calibration`).
 
     Attributes:
         n_frames: frames in the exposed range.
@@ -64,6 +70,7 @@ class VideoReader:
         stop: int | None = None,
         weights: str = "bt601",
         window: int = 64,
+        camera: Camera | None = None,
     ) -> None:
         self.path = Path(require_file(path))
         if weights not in LUMA_WEIGHTS:
@@ -92,6 +99,14 @@ class VideoReader:
             raise InputError(f"video {self.path} has no frames in {start}..{stop} (it has {total})")
         self.start, self.stop = int(start), int(stop)
         self.n_frames = self.stop - self.start
+        self._maps = None
+        if camera is not None:
+            if camera.size != self.source_size:
+                raise InputError(
+                    f"the camera is {camera.width}x{camera.height} but the video {self.path} "
+                    f"is {self.source_size[0]}x{self.source_size[1]}"
+                )
+            self._maps = undistort_maps(camera)
         self._cache: OrderedDict[int, np.ndarray] = OrderedDict()
         self._gen: Iterator[bytes] | None = None
         self._next = 0  # source frame number the open decoder yields next
@@ -126,6 +141,8 @@ class VideoReader:
 
     def _convert(self, rgb: np.ndarray) -> np.ndarray:
         y = luminance(rgb, self.weights)
+        if self._maps is not None:
+            y = cv2.remap(y, *self._maps, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
         if self.size != self.source_size:
             y = cv2.resize(y, self.size, interpolation=cv2.INTER_AREA)
         return y

@@ -94,7 +94,9 @@ def run(args: argparse.Namespace) -> int:
                                 self_check=not args.no_self_check)  # fmt: skip
     camera = Camera.load(args.camera)
     poses = load_poses(args.keyframes)
-    with VideoReader(args.video, scale=args.scale) as video:
+    # a calibrated lens: the frames are undistorted at the file's size, then scaled
+    with VideoReader(args.video, scale=args.scale,
+                     camera=camera if camera.distortion else None) as video:  # fmt: skip
         if args.scale != 1.0:
             camera = camera.scaled(args.scale)
         if video.size != camera.size:

@@ -1,0 +1,55 @@
+"""``hitogata camera``: a camera file from a real calibration (TOML or OpenCV YAML)."""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from bodymodel.fileio import check_output_path
+from hitogata.cli import add_command
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = add_command(
+        sub, "camera",
+        "a camera file from a calibration: OpenCV/Pose2Sim/Sports2D TOML or OpenCV YAML "
+        "(lens distortion is kept, and the frames are undistorted when they are read)",
+        "hitogata camera --from Calib.toml --name cam01 --video cam01.mp4 --out cam01.json",
+        run)  # fmt: skip
+    p.add_argument("--from", dest="source", required=True, metavar="CALIB",
+                   help="calibration file (.toml, .yml, .yaml)")  # fmt: skip
+    p.add_argument("--name", help="the camera to take (needed when the file has several)")
+    p.add_argument("--video", help="check that the calibration's image size is this video's")
+    p.add_argument("--out", required=True, help="output camera .json")
+    p.add_argument("--force", action="store_true", help="overwrite an existing file")
+
+
+def run(args: argparse.Namespace) -> int:
+    from bodymodel.calibration import pick_camera, read_calibration
+    from bodymodel.errors import InputError
+    from hitogata.cli_util import refuse_overwrite
+
+    out = check_output_path(args.out, (".json",))
+    refuse_overwrite(out, args.force)
+    chosen = pick_camera(read_calibration(args.source), args.name)
+    cam = chosen.camera
+    if args.video:
+        from estimation.video import VideoReader
+
+        with VideoReader(args.video) as v:
+            if v.source_size != cam.size:
+                raise InputError(
+                    f"camera {chosen.name!r} was calibrated at {cam.width}x{cam.height} but the "
+                    f"video {args.video} is {v.source_size[0]}x{v.source_size[1]}"
+                )
+    cam.save(out)
+    axis = cam.rotation[:, 2]
+    pitch = np.degrees(np.arcsin(np.clip(axis[2], -1.0, 1.0)))
+    dist = ", ".join(f"{d:.4g}" for d in cam.distortion) if cam.distortion else "none"
+    print(f"wrote {out}: camera {chosen.name!r}, {cam.width}x{cam.height}, focal "
+          f"{cam.fx:.1f}/{cam.fy:.1f} px, principal point ({cam.cx:.1f}, {cam.cy:.1f}), "
+          f"distortion {dist}")  # fmt: skip
+    print(f"  at ({cam.position[0]:.3f}, {cam.position[1]:.3f}, {cam.position[2]:.3f}) m in the "
+          f"calibration's world, looking {pitch:+.1f} deg from the horizontal (world z up)")  # fmt: skip
+    return 0
