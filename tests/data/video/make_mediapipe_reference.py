@@ -60,14 +60,18 @@ def main(clip: Path = CLIP, out: Path = OUT) -> None:
             vis[i] = [q.visibility for q in p]
             pres[i] = [q.presence for q in p]
             world[i] = [(q.x, q.y, q.z) for q in res.pose_world_landmarks.landmark]
-            small = cv2.resize(res.segmentation_mask, (w // 4, h // 4), interpolation=cv2.INTER_AREA)
+            small = cv2.resize(
+                res.segmentation_mask, (w // 4, h // 4), interpolation=cv2.INTER_AREA
+            )
             masks[i] = small > 0.5
     np.savez_compressed(
         out, landmarks=lm, z=z, visibility=vis, presence=pres, world=world, detected=detected,
         mask=np.packbits(masks, axis=-1), mask_shape=np.array(masks.shape[1:]),
         image_size=np.array([w, h]), mediapipe_version=np.array(mp.__version__),
     )  # fmt: skip
-    print(f"{out.name}: {detected.sum()}/{n} frames with a person, {out.stat().st_size / 1e3:.0f} kB")
+    print(
+        f"{out.name}: {detected.sum()}/{n} frames with a person, {out.stat().st_size / 1e3:.0f} kB"
+    )
 
 
 if __name__ == "__main__":
