@@ -11,10 +11,11 @@ It runs the legacy API ``mediapipe.solutions.pose.Pose(static_image_mode=False,
 model_complexity=1, enable_segmentation=True, smooth_landmarks=False)`` frame by frame
 on the RGB frames imageio-ffmpeg decodes, and stores per frame: ``landmarks`` (F, 33, 2)
 pixels, ``z`` (F, 33) pixels (MediaPipe's normalised z times the image width),
-``visibility`` and ``presence`` (F, 33), ``world`` (F, 33, 3) metres, ``detected`` (F,)
+``visibility`` (F, 33), ``world`` (F, 33, 3) metres, ``detected`` (F,)
 and ``mask`` (F, H/4, W/4) bits (segmentation above 0.5, area-downscaled, packed with
 ``np.packbits`` along the last axis). Smoothing is off because hitogata does not smooth
-its output landmarks (MediaPipe's ROI filter, which is always on, is reproduced).
+its output landmarks (MediaPipe's ROI filter, which is always on, is reproduced). The
+legacy API leaves the landmarks' ``presence`` unset, so it is not stored.
 """
 
 from __future__ import annotations
@@ -41,7 +42,6 @@ def main(clip: Path = CLIP, out: Path = OUT) -> None:
     lm = np.full((n, 33, 2), np.nan)
     z = np.full((n, 33), np.nan)
     vis = np.full((n, 33), np.nan)
-    pres = np.full((n, 33), np.nan)
     world = np.full((n, 33, 3), np.nan)
     detected = np.zeros(n, bool)
     masks = np.zeros((n, h // 4, w // 4), bool)
@@ -58,14 +58,13 @@ def main(clip: Path = CLIP, out: Path = OUT) -> None:
             lm[i] = [(q.x * w, q.y * h) for q in p]
             z[i] = [q.z * w for q in p]
             vis[i] = [q.visibility for q in p]
-            pres[i] = [q.presence for q in p]
             world[i] = [(q.x, q.y, q.z) for q in res.pose_world_landmarks.landmark]
             small = cv2.resize(
                 res.segmentation_mask, (w // 4, h // 4), interpolation=cv2.INTER_AREA
             )
             masks[i] = small > 0.5
     np.savez_compressed(
-        out, landmarks=lm, z=z, visibility=vis, presence=pres, world=world, detected=detected,
+        out, landmarks=lm, z=z, visibility=vis, world=world, detected=detected,
         mask=np.packbits(masks, axis=-1), mask_shape=np.array(masks.shape[1:]),
         image_size=np.array([w, h]), mediapipe_version=np.array(mp.__version__),
     )  # fmt: skip
