@@ -396,6 +396,13 @@ def _quiet_stderr() -> Iterator[None]:
         os.close(devnull)
 
 
+def _same_person(a: Detection, b: Detection) -> bool:
+    if box_iou(a.body_box, b.body_box[None])[0] >= NMS_IOU:
+        return True
+    radius = min(a.body_box[2] - a.body_box[0], b.body_box[2] - b.body_box[0]) / 2
+    return bool(np.hypot(*(a.keypoints[0] - b.keypoints[0])) < radius / 2)
+
+
 def _hash_files(paths: list[Path]) -> str:
     h = hashlib.sha256()
     for p in paths:
@@ -454,15 +461,21 @@ class BlazePose:
 
     def detect(self, rgb: np.ndarray) -> tuple[Detection, ...]:
         """The people in the whole frame (MediaPipe's input), then those found only in
-        overlapping squares of the short side along the long one, where people are
-        twice as large to the detector; best first."""
+        overlapping squares of the short side along the long one, where people look
+        larger to the detector by the ratio of the sides; best first.
+
+        A detection is the same person as one found before it (the whole frame first,
+        each square best first) when their body boxes overlap by IoU 0.3 or more, or
+        their hip centres are closer than half the smaller body box's half-side.
+        """
         rgb = _check_image(rgb)
         h, w = rgb.shape[:2]
-        found = list(self._detect_square(rgb, np.array([w / 2, h / 2]), float(max(w, h))))
-        for centre in square_tiles(w, h):
-            for d in self._detect_square(rgb, centre, float(min(w, h))):
-                boxes = np.array([k.body_box for k in found]).reshape(-1, 4)
-                if not (box_iou(d.body_box, boxes) > NMS_IOU).any():
+        found: list[Detection] = []
+        squares = [(np.array([w / 2, h / 2]), float(max(w, h)))]
+        squares += [(c, float(min(w, h))) for c in square_tiles(w, h)]
+        for centre, side in squares:
+            for d in self._detect_square(rgb, centre, side):
+                if not any(_same_person(d, k) for k in found):
                     found.append(d)
         return tuple(sorted(found, key=lambda d: -d.score))
 

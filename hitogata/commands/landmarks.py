@@ -48,7 +48,10 @@ def run(args: argparse.Namespace) -> int:
     save_landmarks(out, lm)
     found = int(lm.detected.sum())
     missing = missing_ranges(lm.detected)
-    lost = f"; not found in frames {format_ranges(missing)}" if missing else ""
+    lost = ""
+    if missing:
+        n = lm.n_frames - found
+        lost = f"; not found in {n} frame{'s' if n > 1 else ''} ({format_ranges(missing)})"
     if run.cached:
         how = f"from the cache in {run.setup_s:.2f} s"
     else:

@@ -60,7 +60,7 @@ def test_blanked_frames_are_flagged_and_reported(tmp_path: Path, capsys: pytest.
     out = tmp_path / "L.npz"
     assert main(["landmarks", str(video), "--out", str(out)]) == 0
     said = capsys.readouterr().out
-    assert "in 8/12 frames; not found in frames 4-7" in said, said
+    assert "in 8/12 frames; not found in 4 frames (4-7)" in said, said
     lm = load_landmarks(out)
     np.testing.assert_array_equal(lm.detected, [1] * 4 + [0] * 4 + [1] * 4)
     assert np.isnan(lm.landmarks[4:8]).all() and np.isfinite(lm.landmarks[8:]).all()
