@@ -60,6 +60,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--scale", type=float, default=1.0,
                    help="downscale the video (and camera) by this factor first (default 1)")  # fmt: skip
     p.add_argument("--seed", type=int, default=0, help="seed (runs repeat exactly; default 0)")
+    p.add_argument("--height", type=float, default=1.75,
+                   help="the person's stature in m (default 1.75; as given to keyframes)")  # fmt: skip
     p.add_argument(
         "--report", help="write a JSON report: per level and link, cost before and after"
     )
@@ -70,6 +72,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     import numpy as np
 
+    from bodymodel.anthropometry import BodyParams
     from bodymodel.body import get_body
     from bodymodel.camera import Camera
     from bodymodel.fileio import check_output_path, write_text
@@ -110,7 +113,9 @@ def run(args: argparse.Namespace) -> int:
                   f"of {rng.n_video}")  # fmt: skip
         frames = video.read(rng.start, rng.stop)
         fps = video.fps
-    body = get_body()
+    if not 0.5 <= args.height <= 2.5:
+        raise InputError(f"--height must be a stature in metres (0.5-2.5), got {args.height}")
+    body = get_body(BodyParams(height_m=args.height))
     res = estimate_motion(body, camera, frames, local_frames(poses, rng), poses.qpos, fps, settings,
                           progress=not args.quiet)  # fmt: skip
     motion = Motion.from_qpos(res.qpos, fps, body.params)

@@ -28,7 +28,9 @@ def scene() -> dict:
     motion = import_motion(DATA / "mixamo_walk.bvh").motion
     body = get_body(motion.body)
     centre = np.asarray(motion.qpos[30, :3])
-    cam = Camera.look_at(centre + [3.5, -2.0, 0.3], centre, width=640, height=480, fovy_deg=50)
+    cam = Camera.look_at(
+        centre + np.array([3.5, -2.0, 0.3]), centre, width=640, height=480, fovy_deg=50
+    )
     return {"motion": motion, "body": body, "camera": cam}
 
 

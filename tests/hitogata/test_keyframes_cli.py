@@ -1,0 +1,97 @@
+"""``hitogata keyframes`` on a real clip: the body fitted to landmarks in a calibrated lab
+camera and in a guessed one, and its one-line errors."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from bodymodel.body import get_body
+from bodymodel.calibration import pick_camera, read_calibration
+from bodymodel.camera import Camera
+from bodymodel.poses import load_poses
+from estimation.camera_guess import camera_attitude
+from estimation.keyframe_fit import POINT_NAMES, _Points
+from hitogata.cli import main
+
+TESTS = Path(__file__).resolve().parents[1]
+CAM01 = TESTS / "data" / "video" / "pose2sim_cam01_540x960.mp4"
+SPORTS = TESTS / "data" / "video" / "sports2d_demo_884x498.mp4"
+CALIB = TESTS / "data" / "calibration" / "pose2sim_Calib.toml"
+
+
+@pytest.fixture(scope="module")
+def inputs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    d = tmp_path_factory.mktemp("keyframes")
+    mp = pytest.MonkeyPatch()
+    mp.setenv("XDG_CACHE_HOME", str(d / "cache"))
+    assert main(["landmarks", str(CAM01), "--out", str(d / "L.npz")]) == 0
+    mp.undo()
+    # the cut is the calibrated 1080x1920 view at half size
+    pick_camera(read_calibration(CALIB), "cam01").camera.scaled(0.5).save(d / "cam.json")
+    return {"dir": d, "landmarks": d / "L.npz", "camera": d / "cam.json"}
+
+
+def _ankles(qpos: np.ndarray) -> np.ndarray:
+    pts = _Points(get_body())
+    i = [POINT_NAMES.index("ankle_l"), POINT_NAMES.index("ankle_r")]
+    return np.stack([pts(q)[i] for q in qpos])
+
+
+def test_keyframes_in_the_lab_camera(inputs: dict, capsys: pytest.CaptureFixture) -> None:
+    out = inputs["dir"] / "keys.json"
+    assert main(["keyframes", str(CAM01), "--landmarks", str(inputs["landmarks"]), "--camera",
+                 str(inputs["camera"]), "--auto", "5", "--out", str(out)]) == 0  # fmt: skip
+    said = capsys.readouterr().out
+    assert "5 keyframes at frames 0," in said and ", 29;" in said, said
+    keys = load_poses(out)
+    assert keys.frames[0] == 0 and keys.frames[-1] == 29 and len(keys.frames) == 5
+    rep = float(said.split("median reprojection ")[1].split(" px")[0])
+    assert rep < 3.0, said
+    # the lab's world: the person stands on the force plate, the feet near z = 0
+    lowest = _ankles(keys.qpos)[..., 2].min(1)
+    assert np.all(np.abs(lowest) < 0.15), lowest
+    assert np.all(np.linalg.norm(keys.qpos[:, :2], axis=1) < 3.0)
+
+
+def test_keyframes_with_a_guessed_camera(inputs: dict, capsys: pytest.CaptureFixture) -> None:
+    out, cam_out = inputs["dir"] / "keys_guess.json", inputs["dir"] / "guess.json"
+    assert main(["keyframes", str(CAM01), "--landmarks", str(inputs["landmarks"]),
+                 "--camera-out", str(cam_out), "--frames", "0,10,20,29", "--out", str(out)]) == 0  # fmt: skip
+    said = capsys.readouterr().out
+    assert "guessed camera, focal 960 px" in said, said
+    cam = Camera.load(cam_out)
+    height, pitch, _ = camera_attitude(cam)
+    true_height, true_pitch, _ = camera_attitude(Camera.load(inputs["camera"]))
+    # the lab camera is 1.90 m up, looking 22.5 deg down: the guess sees it looks down
+    assert 0.8 < height < 3.0 and pitch < -5.0, (height, pitch, true_height, true_pitch)
+    keys = load_poses(out)
+    assert keys.frames.tolist() == [0, 10, 20, 29]
+    assert _ankles(keys.qpos)[..., 2].min() == pytest.approx(get_body().geometry.ankle_height)
+
+
+def test_keyframe_errors_are_one_line(inputs: dict, tmp_path: Path,
+                                      capsys: pytest.CaptureFixture) -> None:  # fmt: skip
+    out = tmp_path / "k.json"
+    lm, cam = str(inputs["landmarks"]), str(inputs["camera"])
+    full = tmp_path / "full.json"
+    pick_camera(read_calibration(CALIB), "cam01").camera.save(full)
+    cases = [
+        ([str(CAM01), "--landmarks", lm, "--camera", cam, "--frames", "0,12,40"],
+         "--frames 40 is outside the video's 30 frames"),
+        ([str(SPORTS), "--landmarks", lm, "--camera", cam, "--every", "10"],
+         "these landmarks were made from another video"),
+        ([str(CAM01), "--landmarks", lm, "--camera", str(full), "--every", "10"],
+         "the camera is 1080x1920 but the video is 540x960"),
+        ([str(CAM01), "--landmarks", lm, "--camera", cam, "--auto", "1"],
+         "--auto needs at least 2 keyframes"),
+        ([str(CAM01), "--landmarks", lm, "--camera", cam, "--frames", "0,x"],
+         "--frames must be comma-separated frame numbers"),
+    ]  # fmt: skip
+    for argv, message in cases:
+        assert main(["keyframes", *argv, "--out", str(out)]) == 2
+        err = capsys.readouterr().err
+        assert message in err and len(err.strip().splitlines()) == 1, err
+        assert not out.exists()
