@@ -36,6 +36,7 @@ from bodymodel.dynamics import LINK_DOFS
 from bodymodel.kinematics import link_poses
 from bodymodel.skeleton import LINK_NAMES, LINKS
 from estimation import costs
+from estimation.landmark_term import link_point_indices, points_in_link_frame, saturated_errors
 from estimation.occlusion import SurfaceSamples, descendants, sample_pixels, visibility
 from estimation.prior import prior_weights
 from estimation.search import search as coarse_search
@@ -158,6 +159,7 @@ class LinkProblem:
             j: np.flatnonzero(anchors == j) for j in self.free_links if (anchors == j).any()
         }
         self.sub = sub
+        self._landmarks_setup(terms, settings, pos, rot, link)
         # visibility at the start, fixed during the solve
         wp, wn = self._world(self._values(self.x0))
         vis = np.zeros(wp.shape[:2], bool)
@@ -212,6 +214,28 @@ class LinkProblem:
         self.prior_w, self.stiffness, self.narrow = pw.weights, pw.stiffness, pw.narrow
         self.depth_w = float(np.sqrt(settings.depth_prior / nr) / 0.02) if link == 0 else 0.0
 
+    def _landmarks_setup(self, terms: VideoTerms, settings: EstimateSettings, pos: np.ndarray,
+                         rot: np.ndarray, link: int) -> None:  # fmt: skip
+        """The landmark block (:mod:`estimation.landmark_term`), or None without landmarks."""
+        lt = terms.landmarks
+        self.lmk_block = None
+        if lt is None or settings.landmark_weight <= 0:
+            return
+        self.lmk_points = link_point_indices(link)
+        self.lmk_local = points_in_link_frame(terms.body, pos, rot, link)
+        w = lt.weight[: len(pos), self.lmk_points]
+        coef = np.sqrt(settings.landmark_weight / max(int((w > 0).sum()), 1)) * np.repeat(w, 2, 1)
+        n_f, n_c = coef.shape
+        self.lmk_block = ("lmk", coef.ravel(), [(1.0, np.repeat(np.arange(n_f), n_c),
+                                                 np.tile(np.arange(n_c), n_f))])  # fmt: skip
+
+    def _blocks(self) -> list[tuple[tuple, float]]:
+        """The image blocks with their scales, in the order of the residuals."""
+        out = [(b, self.lum_scale) for b in self.lum_blocks] + [(self.sil_block, self.sil_w)]
+        if self.lmk_block is not None:
+            out.append((self.lmk_block, 1.0))
+        return out
+
     # --- the model --------------------------------------------------------------------
 
     def _values(self, x: np.ndarray) -> np.ndarray:
@@ -256,6 +280,11 @@ class LinkProblem:
         uv = np.nan_to_num(uv, nan=-1e3)
         out = {"vals": sample_pixels(self.images, uv),
                "sil": np.minimum(self.t.silhouette_distance(uv) / self.sil_cap, 1.0)}  # fmt: skip
+        if self.lmk_block is not None:
+            rot_k, pos_k = poses[self.link]
+            world = np.einsum("fij,fnj->fni", rot_k, self.lmk_local) + pos_k[:, None, :]
+            out["lmk"] = saturated_errors(self.t.camera, world, self.t.landmarks, self.lmk_points,
+                                          self.s.landmark_cap)  # fmt: skip
         if self.s.luminance == "region":
             out["region"] = np.stack(
                 [costs.region_means(out["vals"][:, self.owner == d], self.vis[:, self.owner == d])
@@ -320,6 +349,8 @@ class LinkProblem:
         values = self._values(x)
         q = self._quantities(values)
         parts = [self._lum_residuals(q), self.sil_w * self._block_residuals(self.sil_block, q)]
+        if self.lmk_block is not None:
+            parts.append(self._block_residuals(self.lmk_block, q))
         if self.torque_on:
             parts.append(self.tau_scale * self._torque_values(values).ravel())
         parts.append(self.prior_w * (x - self.xs))
@@ -366,9 +397,8 @@ class LinkProblem:
                     vals.append(e[keep])
             return len(coef)
 
-        for b in self.lum_blocks:
-            offset += add_block(b, self.lum_scale)
-        offset += add_block(self.sil_block, self.sil_w)
+        for b, scale in self._blocks():
+            offset += add_block(b, scale)
         if self.torque_on:
             tau0 = self._torque_values(values)
             g = np.arange(self.n_frames - 2)
@@ -421,6 +451,9 @@ class LinkProblem:
         lum = self._lum_residuals(q)
         sil = self.sil_w * self._block_residuals(self.sil_block, q)
         out = {"luminance": float(lum @ lum), "silhouette": float(sil @ sil)}
+        if self.lmk_block is not None:
+            lmk = self._block_residuals(self.lmk_block, q)
+            out["landmarks"] = float(lmk @ lmk)
         if self.torque_on:
             tv = values if torque_values is None else torque_values
             tau = self.tau_scale * self._torque_values(tv).ravel()
@@ -439,11 +472,10 @@ class LinkProblem:
         """
         q = self._quantities(values)
         out = np.zeros(self.n_frames)
-        for block in (*self.lum_blocks, self.sil_block):
-            scale = self.sil_w if block is self.sil_block else self.lum_scale
+        for block, scale in self._blocks():
             r = scale * self._block_residuals(block, q)
             frames, cols = block[2][0][1], block[2][0][2]
-            if owner is not None:
+            if owner is not None and block is not self.lmk_block:
                 r = r * (self.owner[cols] == owner)
             out += np.bincount(frames, weights=r * r, minlength=self.n_frames)
         if torque and self.torque_on:

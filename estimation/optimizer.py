@@ -67,6 +67,7 @@ from bodymodel.dynamics import LINK_DOFS
 from bodymodel.errors import InputError
 from bodymodel.render import BodyRenderer
 from bodymodel.skeleton import LINK_NAMES, links_at_level
+from estimation.landmark_term import LandmarkTargets
 from estimation.link_problem import LinkProblem
 from estimation.occlusion import DepthCache
 from estimation.search import smooth_path
@@ -241,6 +242,8 @@ def estimate_motion(
     fps: float,
     settings: EstimateSettings | None = None,
     progress: bool = False,
+    landmarks: LandmarkTargets | None = None,
+    person_masks: np.ndarray | None = None,
 ) -> EstimateResult:
     """Estimate the motion of every frame from a video and keyframes.
 
@@ -258,6 +261,10 @@ def estimate_motion(
         fps: frame rate (frames/s).
         settings: how (defaults: the patent method, scipy).
         progress: print one line per level and link on stderr.
+        landmarks: 2D landmark targets of the same frames (at the frames' size): a term
+            of every link's objective (:mod:`estimation.landmark_term`).
+        person_masks: (F, H, W) bool, the person's pixels per frame: the silhouette
+            (instead of what differs from the median frame).
 
     Returns:
         The estimate, the spline it started from, per-link reports and the self-check.
@@ -276,7 +283,7 @@ def estimate_motion(
     if s.method == "spline" or n < 3:
         return EstimateResult(spline_qpos, spline_qpos, reports, time.perf_counter() - start, 0, s)
     with BodyRenderer(body, camera, fast=True) as renderer:
-        terms = VideoTerms(body, camera, frames, s, renderer)
+        terms = VideoTerms(body, camera, frames, s, renderer, landmarks, person_masks)
         main = _Run(keys, ms0, ms0, terms, keys[:0], key_qpos[:0])
         _refine(main, s, fps, reports, progress)
         folds = [_new_run(terms, renderer, s, keys, key_qpos, h)

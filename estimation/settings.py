@@ -82,6 +82,11 @@ class EstimateSettings:
         trust_z: how sure the self-check must be before it moves a link from the
             spline: the refinement's mean gain at the held-out keyframes must exceed
             this many standard errors (0: the least error decides).
+        landmark_weight: weight of the 2D landmark term when landmarks are given
+            (:mod:`estimation.landmark_term`; 0 leaves them out).
+        landmark_sigma: one unit of landmark error, as a share of the person's height in
+            the image.
+        landmark_cap: where a landmark's error saturates (units of ``landmark_sigma``).
         seed: seed of the sample subsets (and nlopt), so that runs repeat exactly.
     """
 
@@ -117,6 +122,9 @@ class EstimateSettings:
     self_check: bool = True
     trust_weights: tuple[float, ...] = TRUST_WEIGHTS
     trust_z: float = TRUST_Z
+    landmark_weight: float = 1.0
+    landmark_sigma: float = 0.02
+    landmark_cap: float = 3.0
     seed: int = 0
 
     def __post_init__(self) -> None:
@@ -129,7 +137,7 @@ class EstimateSettings:
                 )
         for name in ("alpha", "beta", "silhouette", "prior", "depth_prior", "blur_px",
                      "coarse_blur_px", "move_px", "search_deg", "search_root_deg",
-                     "search_root_m", "search_smooth", "trust_z"):  # fmt: skip
+                     "search_root_m", "search_smooth", "trust_z", "landmark_weight"):  # fmt: skip
             v = getattr(self, name)
             if not (np.isfinite(v) and v >= 0):
                 raise InputError(f"{name} must be a number >= 0, got {v}")
@@ -137,6 +145,9 @@ class EstimateSettings:
         if 0.0 not in tw or not all(0.0 <= w <= 1.0 for w in tw):
             raise InputError(f"trust_weights must lie in 0..1 and include 0, got {tw}")
         object.__setattr__(self, "trust_weights", tw)
+        for name in ("landmark_sigma", "landmark_cap"):
+            if not (np.isfinite(getattr(self, name)) and getattr(self, name) > 0):
+                raise InputError(f"{name} must be > 0, got {getattr(self, name)}")
         if not (np.isfinite(self.search_step_deg) and self.search_step_deg > 0):
             raise InputError(f"search_step_deg must be > 0, got {self.search_step_deg}")
         if self.knot_step < 1 or self.max_iter < 1 or self.passes < 1 or self.max_samples < 10:

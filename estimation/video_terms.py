@@ -4,8 +4,11 @@
 
 - ``images``: (F, H, W) float32 luminance by Gaussian blur sigma (pixels; 0.0 is the
   raw video, plus ``blur_px`` and ``coarse_blur_px``, coarse to fine as on a pyramid);
-- ``dist``: (F, H, W) float32 distance (pixels) to the person's silhouette (what
-  differs from the median frame of a fixed camera), 0 inside it;
+- ``dist``: (F, H, W) float32 distance (pixels) to the person's silhouette, 0 inside
+  it: the person masks when given (a pose model's, ``hitogata landmarks``), otherwise
+  what differs from the median frame of a fixed camera (which fails when the person
+  hardly moves, the camera moves or other people pass);
+- ``landmarks``: the 2D landmark targets (:mod:`estimation.landmark_term`) or None;
 - ``samples``: the surface samples of each link (:func:`estimation.occlusion.surface_samples`);
 - ``cache``: the depth and masks of the current estimate
   (:class:`~estimation.occlusion.DepthCache`, re-rendered only where a pose moved by
@@ -21,6 +24,7 @@ from bodymodel.body import Body
 from bodymodel.camera import Camera
 from bodymodel.errors import InputError
 from bodymodel.render import BodyRenderer
+from estimation.landmark_term import LandmarkTargets
 from estimation.occlusion import DepthCache, sample_pixels, surface_samples
 from estimation.settings import EstimateSettings
 
@@ -29,7 +33,8 @@ class VideoTerms:
     """What every link solve shares: frames, silhouette distances, samples, the cache."""
 
     def __init__(self, body: Body, camera: Camera, frames: np.ndarray, settings: EstimateSettings,
-                 renderer: BodyRenderer) -> None:  # fmt: skip
+                 renderer: BodyRenderer, landmarks: LandmarkTargets | None = None,
+                 person_masks: np.ndarray | None = None) -> None:  # fmt: skip
         self.body = body
         self.camera = camera
         f, h, w = frames.shape
@@ -43,16 +48,26 @@ class VideoTerms:
         for sigma in {settings.blur_px, settings.coarse_blur_px} - {0.0}:
             self.images[sigma] = np.stack([cv2.GaussianBlur(im, (0, 0), sigma) for im in raw])
         self.images[0.0] = raw
-        # the person's silhouette: what differs from the median frame (a fixed camera)
-        step = max(1, f // 60)
-        background = np.median(raw[::step], axis=0)
-        diff = np.abs(
-            cv2.GaussianBlur(raw.reshape(f * h, w), (0, 0), 1.0).reshape(f, h, w) - background
-        )
+        if landmarks is not None and landmarks.pixels.shape[0] != f:
+            raise InputError(f"the landmarks cover {landmarks.pixels.shape[0]} frames, the video {f}")
+        self.landmarks = landmarks
+        if person_masks is not None:
+            if person_masks.shape != (f, h, w):
+                raise InputError(f"the person masks are {person_masks.shape}, the video {(f, h, w)}")
+            fg_all = np.asarray(person_masks, dtype=np.uint8)
+        else:
+            # the person's silhouette: what differs from the median frame (a fixed camera)
+            step = max(1, f // 60)
+            background = np.median(raw[::step], axis=0)
+            diff = np.abs(
+                cv2.GaussianBlur(raw.reshape(f * h, w), (0, 0), 1.0).reshape(f, h, w) - background
+            )
+            kernel = np.ones((3, 3), np.uint8)
+            fg_all = np.stack([cv2.morphologyEx((d > 0.04).astype(np.uint8), cv2.MORPH_OPEN, kernel)
+                               for d in diff])  # fmt: skip
         self.dist = np.empty((f, h, w), np.float32)
-        kernel = np.ones((3, 3), np.uint8)
         for i in range(f):
-            fg = cv2.morphologyEx((diff[i] > 0.04).astype(np.uint8), cv2.MORPH_OPEN, kernel)
+            fg = fg_all[i]
             if fg.any():
                 self.dist[i] = cv2.distanceTransform(1 - fg, cv2.DIST_L2, 3)
             else:

@@ -4,9 +4,18 @@ from __future__ import annotations
 
 import argparse
 import json
+from typing import TYPE_CHECKING
 
 from bodymodel.errors import InputError
 from hitogata.cli import add_command
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from bodymodel.camera import Camera
+    from estimation.keyframes import KeyframeRange
+    from estimation.landmark_term import LandmarkTargets
+    from estimation.settings import EstimateSettings
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -60,6 +69,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--scale", type=float, default=1.0,
                    help="downscale the video (and camera) by this factor first (default 1)")  # fmt: skip
     p.add_argument("--seed", type=int, default=0, help="seed (runs repeat exactly; default 0)")
+    p.add_argument("--landmarks",
+                   help="landmark file of hitogata landmarks for this video: the joints are "
+                   "pulled to them and the person masks are the silhouette")  # fmt: skip
+    p.add_argument("--landmark-weight", type=float, default=d.landmark_weight,
+                   help=f"weight of the landmark term (default {d.landmark_weight:g}; the "
+                   "luminance term is 1 at the start)")  # fmt: skip
     p.add_argument("--height", type=float, default=1.75,
                    help="the person's stature in m (default 1.75; as given to keyframes)")  # fmt: skip
     p.add_argument(
@@ -67,6 +82,38 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--force", action="store_true", help="overwrite existing outputs")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
+
+
+def _landmark_inputs(args: argparse.Namespace, camera: Camera, rng: KeyframeRange,
+                     settings: EstimateSettings) -> tuple[LandmarkTargets, np.ndarray]:  # fmt: skip
+    """The landmark targets and person masks of the estimated frames, at the camera's size
+    (undistorted like the frames, then scaled)."""
+    import cv2
+    import numpy as np
+
+    from bodymodel.calibration import undistort_pixels
+    from estimation.landmark_term import LandmarkTargets
+    from estimation.landmarks import load_landmarks
+
+    lm = load_landmarks(args.landmarks)
+    lm.check_video(args.video)
+    sl = slice(rng.start, rng.stop)
+    full = camera.scaled(1.0 / args.scale) if args.scale != 1.0 else camera
+    px = undistort_pixels(full, lm.landmarks[sl])
+    if args.scale != 1.0:
+        sx, sy = camera.width / full.width, camera.height / full.height
+        px = (px + 0.5) * np.array([sx, sy]) - 0.5
+    targets = LandmarkTargets.from_landmarks(px, lm.confidence[sl], settings.landmark_sigma)
+    masks = np.stack([cv2.resize(m, camera.size, interpolation=cv2.INTER_LINEAR) >= 128
+                      for m in lm.mask[sl]])  # fmt: skip
+    if full.distortion:
+        from bodymodel.calibration import undistort_maps
+
+        mx, my = undistort_maps(camera)
+        masks = np.stack([cv2.remap(m.astype(np.uint8), mx, my, cv2.INTER_NEAREST) > 0
+                          for m in masks])  # fmt: skip
+    masks[~lm.detected[sl]] = False
+    return targets, masks
 
 
 def run(args: argparse.Namespace) -> int:
@@ -94,7 +141,8 @@ def run(args: argparse.Namespace) -> int:
                                 optimizer=args.optimizer, fixed_base=args.fixed_base, alpha=args.alpha,
                                 beta=args.beta, prior=args.prior, max_iter=args.iterations,
                                 passes=args.passes, free_keys=args.free_keys, seed=args.seed,
-                                self_check=not args.no_self_check)  # fmt: skip
+                                self_check=not args.no_self_check,
+                                landmark_weight=args.landmark_weight)  # fmt: skip
     camera = Camera.load(args.camera)
     poses = load_poses(args.keyframes)
     # a calibrated lens: the frames are undistorted at the file's size, then scaled
@@ -113,11 +161,14 @@ def run(args: argparse.Namespace) -> int:
                   f"of {rng.n_video}")  # fmt: skip
         frames = video.read(rng.start, rng.stop)
         fps = video.fps
+    targets = masks = None
+    if args.landmarks:
+        targets, masks = _landmark_inputs(args, camera, rng, settings)
     if not 0.5 <= args.height <= 2.5:
         raise InputError(f"--height must be a stature in metres (0.5-2.5), got {args.height}")
     body = get_body(BodyParams(height_m=args.height))
     res = estimate_motion(body, camera, frames, local_frames(poses, rng), poses.qpos, fps, settings,
-                          progress=not args.quiet)  # fmt: skip
+                          progress=not args.quiet, landmarks=targets, person_masks=masks)  # fmt: skip
     motion = Motion.from_qpos(res.qpos, fps, body.params)
     save_motion_npz(out, motion, start_frame=np.int64(rng.start),
                     key_frames=np.asarray(poses.frames, np.int64), method=np.str_(args.method))  # fmt: skip

@@ -1,0 +1,169 @@
+"""The landmark term on synthetic video: error against the landmarks' noise.
+
+Every row renders a synthetic video (``hitogata synth``'s textured body at 320x240, the
+clip's keyframes every 15 frames with 3 deg of noise, as in ``benchmarks/estimation.py``),
+makes 2D landmarks from the true body points (:data:`estimation.keyframe_fit.BODY_POINTS`
+projected through the camera) spoilt as a pose model spoils them, and estimates the
+motion with the landmark term at several weights (0: without landmarks):
+
+- ``px``: Gaussian noise of every landmark (pixels, each axis);
+- ``outliers``: the share of landmarks replaced by a random pixel of the image, with
+  their confidence kept (a model sure of a wrong answer);
+- ``swaps``: the share of frames whose left and right landmarks are exchanged (the pose
+  model's typical failure on a side view).
+
+Confidence is 0.9 everywhere. The refinement runs without the self-check, so the figures
+are the term's own; the patent's terms (luminance, silhouette, torque) stay as they are.
+Per row: mean hinge error (deg) and joint position error (mm) of the spline and of each
+weight, on the non-keyframes. The weight is chosen on the tuned clips (``--motions
+walk,run``) and reported on the others.
+
+    python benchmarks/landmark_term.py --motions walk,run --weights 0,0.3,1,3
+    python benchmarks/landmark_term.py --motions mixamo,punch --weights 0,1 --json out.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import json
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+_HERE = Path(__file__).resolve().parent
+sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
+
+from bodymodel.body import get_body  # noqa: E402
+from bodymodel.camera import Camera  # noqa: E402
+from bodymodel.poses import load_poses  # noqa: E402
+from estimation.evaluate import evaluate_qpos  # noqa: E402
+from estimation.keyframe_fit import BODY_POINTS, _Points  # noqa: E402
+from estimation.landmark_term import LandmarkTargets  # noqa: E402
+from estimation.optimizer import EstimateSettings, estimate_motion  # noqa: E402
+from estimation.synth import VIEWS, framing_camera, synthesise  # noqa: E402
+from estimation.video import VideoReader  # noqa: E402
+
+CONDITIONS = ((1.0, 0.0, 0.0), (3.0, 0.0, 0.0), (6.0, 0.0, 0.0), (3.0, 0.1, 0.0),
+              (3.0, 0.0, 0.05))  # fmt: skip
+"""(px, outliers, swaps) of the default rows."""
+_LEFT = [11, 13, 15, 23, 25, 27, 7]
+_RIGHT = [12, 14, 16, 24, 26, 28, 8]
+
+
+def _estimation_benchmark():
+    """benchmarks/estimation.py, for its motions and variants (named like our package)."""
+    spec = importlib.util.spec_from_file_location("estimation_benchmark", _HERE / "estimation.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def spoilt_landmarks(camera: Camera, points: np.ndarray, px: float, outliers: float,
+                     swaps: float, seed: int) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """(F, 33, 2) landmarks and (F, 33) confidence from (F, 13, 3) true body points."""
+    rng = np.random.default_rng(seed)
+    uv, _ = camera.project(points)
+    n = len(points)
+    lm = np.full((n, 33, 2), np.nan)
+    conf = np.zeros((n, 33))
+    for i, (idx, _, _) in enumerate(BODY_POINTS.values()):
+        for j in idx:
+            lm[:, j] = uv[:, i] + rng.normal(0.0, px, (n, 2))
+            conf[:, j] = 0.9
+    used = np.flatnonzero(conf[0] > 0)
+    bad = rng.random((n, len(used))) < outliers
+    rand = rng.random((n, len(used), 2)) * [camera.width, camera.height]
+    lm[:, used] = np.where(bad[..., None], rand, lm[:, used])
+    flip = rng.random(n) < swaps
+    lm[np.ix_(flip, _LEFT + _RIGHT)] = lm[np.ix_(flip, _RIGHT + _LEFT)]
+    return lm, conf
+
+
+def run_row(spec: str, every: int, noise: float, cond: tuple[float, float, float],
+            weights: list[float], seed: int) -> dict:  # fmt: skip
+    motion, view = _estimation_benchmark().make_motion(spec)
+    body = get_body(motion.body)
+    cam = framing_camera(motion, 320, 240, *VIEWS[view]) if view else None
+    with tempfile.TemporaryDirectory() as tmp:
+        res = synthesise(motion, tmp, every=every, noise_deg=noise, camera=cam, seed=seed)
+        with VideoReader(res.video) as v:
+            frames, fps = v.read(), v.fps
+        cam = Camera.load(res.camera)
+        poses = load_poses(res.keyframes)
+    truth = np.asarray(motion.qpos)
+    pts = _Points(body)
+    points = np.stack([pts(q) for q in truth])
+    lm, conf = spoilt_landmarks(cam, points, *cond, seed=seed + 11)
+    row = {"motion": spec, "every": every, "noise_deg": noise, "px": cond[0],
+           "outliers": cond[1], "swaps": cond[2]}  # fmt: skip
+    for w in weights:
+        s = EstimateSettings(self_check=False, landmark_weight=w)
+        lt = LandmarkTargets.from_landmarks(lm, conf, s.landmark_sigma) if w > 0 else None
+        t0 = time.perf_counter()
+        est = estimate_motion(body, cam, frames, poses.frames, poses.qpos, fps, s, landmarks=lt)
+        sec = time.perf_counter() - t0
+        m = evaluate_qpos(est.qpos, truth, poses.frames, res.visibility, body)
+        if "spline" not in row:
+            sp = evaluate_qpos(est.spline_qpos, truth, poses.frames, res.visibility, body)
+            row["spline"] = {"hinge_deg": sp.hinge_deg, "mpjpe_mm": sp.mpjpe_mm}
+        row[f"w{w:g}"] = {"hinge_deg": m.hinge_deg, "mpjpe_mm": m.mpjpe_mm,
+                          "s_per_frame": sec / len(truth)}  # fmt: skip
+    return row
+
+
+def table(rows: list[dict], weights: list[float]) -> str:
+    head = ["motion", "px", "outliers", "swaps", "spline deg / mm",
+            *[f"w={w:g} deg / mm" for w in weights]]  # fmt: skip
+    out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in rows:
+        cells = [r["motion"], f"{r['px']:g}", f"{r['outliers']:g}", f"{r['swaps']:g}",
+                 f"{r['spline']['hinge_deg']:.2f} / {r['spline']['mpjpe_mm']:.0f}"]  # fmt: skip
+        cells += [f"{r[f'w{w:g}']['hinge_deg']:.2f} / {r[f'w{w:g}']['mpjpe_mm']:.0f}"
+                  for w in weights]  # fmt: skip
+        out.append("| " + " | ".join(cells) + " |")
+    out.append("")
+    for w in weights:
+        rat = [r[f"w{w:g}"]["hinge_deg"] / r["spline"]["hinge_deg"] for r in rows]
+        mm = [r[f"w{w:g}"]["mpjpe_mm"] / r["spline"]["mpjpe_mm"] for r in rows]
+        out.append(f"w={w:g}: hinge ratio to the spline mean {np.mean(rat):.3f} (worst "
+                   f"{np.max(rat):.3f}), joint position ratio mean {np.mean(mm):.3f}")  # fmt: skip
+    return "\n".join(out)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)  # fmt: skip
+    ap.add_argument("--motions", default="walk,run", help="comma-separated benchmark motions")
+    ap.add_argument("--weights", default="0,0.3,1,3", help="landmark weights (0: none)")
+    ap.add_argument("--every", type=int, default=15)
+    ap.add_argument("--noise", type=float, default=3.0, help="keyframe noise (deg)")
+    ap.add_argument("--conditions", help="px:outliers:swaps,... (default five rows)")
+    ap.add_argument("--json", help="write the rows here")
+    ap.add_argument("--seed", type=int, default=1)
+    args = ap.parse_args(argv)
+    weights = [float(w) for w in args.weights.split(",")]
+    conds = (CONDITIONS if not args.conditions else
+             [tuple(float(v) for v in c.split(":")) for c in args.conditions.split(",")])  # fmt: skip
+    rows = []
+    for spec in args.motions.split(","):
+        for cond in conds:
+            rows.append(run_row(spec, args.every, args.noise, cond, weights, args.seed))
+            r = rows[-1]
+            print(f"{spec} px {cond[0]:g} outliers {cond[1]:g} swaps {cond[2]:g}: spline "
+                  f"{r['spline']['hinge_deg']:.2f} " + " ".join(
+                      f"w{w:g} {r[f'w{w:g}']['hinge_deg']:.2f}" for w in weights),
+                  file=sys.stderr, flush=True)  # fmt: skip
+            if args.json:
+                Path(args.json).write_text(json.dumps({"weights": weights, "rows": rows}, indent=1))
+    print(table(rows, weights))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

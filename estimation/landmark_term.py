@@ -1,0 +1,125 @@
+"""The landmark term: the body's joints pulled towards a pose model's 2D landmarks.
+
+Luminance measures motion relative to the keyframes and the silhouette is weak at low
+resolution; 2D landmarks (``hitogata landmarks``) say where the joints are in every
+frame. In each link's solve (:class:`~estimation.link_problem.LinkProblem`) the body
+points that the link carries (:data:`LINK_POINTS`: a limb its far joint, the torso the
+shoulders, the pelvis the hips and shoulders, as its surface samples) are projected and
+compared with their landmarks:
+
+- the error of a point, in units of ``sigma`` (``EstimateSettings.landmark_sigma``
+  times the person's median height in the image), saturates smoothly at
+  ``landmark_cap`` units (``e / sqrt(1 + (|e| / cap)^2)``): a swapped or lost landmark
+  pulls with a bounded force, so a few outliers cannot drag a link;
+- each point is weighted by the square root of its landmark's confidence (MediaPipe's
+  visibility: an occluded joint counts less), zero in frames without the person;
+- the term's sum is ``landmark_weight`` times the mean squared saturated error over
+  frames and points, comparable with the luminance term, which is 1 at the start.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from bodymodel.body import Body
+from bodymodel.camera import Camera
+from bodymodel.errors import InputError
+from bodymodel.skeleton import LINK_NAMES
+from estimation.keyframe_fit import BODY_POINTS, POINT_NAMES, landmark_targets
+
+LINK_POINTS: dict[str, tuple[str, ...]] = {
+    "pelvis": ("hip_l", "hip_r", "shoulder_l", "shoulder_r"),
+    "torso": ("shoulder_l", "shoulder_r"),
+    "head": ("head",),
+    "upper_arm_l": ("elbow_l",),
+    "forearm_l": ("wrist_l",),
+    "upper_arm_r": ("elbow_r",),
+    "forearm_r": ("wrist_r",),
+    "thigh_l": ("knee_l",),
+    "shank_l": ("ankle_l",),
+    "thigh_r": ("knee_r",),
+    "shank_r": ("ankle_r",),
+}
+"""The body points (:data:`~estimation.keyframe_fit.POINT_NAMES`) each link's solve fits."""
+
+
+@dataclass(frozen=True)
+class LandmarkTargets:
+    """Landmarks as the estimator uses them, at the estimation's image size.
+
+    Attributes:
+        pixels: (F, 13, 2) target pixels of the body points (undistorted, scaled; NaN
+            where missing).
+        weight: (F, 13) the square root of their confidence, 0 where missing.
+        sigma_px: one unit of error (pixels).
+    """
+
+    pixels: np.ndarray
+    weight: np.ndarray
+    sigma_px: float
+
+    @classmethod
+    def from_landmarks(cls, landmarks: np.ndarray, confidence: np.ndarray, sigma: float,
+                       min_confidence: float = 0.3) -> LandmarkTargets:  # fmt: skip
+        """From (F, 33, 2) landmark pixels and (F, 33) confidences (NaN where missing).
+
+        ``sigma`` is a share of the person's median height in the image (the spread of
+        the body points' rows); landmarks below ``min_confidence`` get no weight.
+        """
+        px, conf = landmark_targets(landmarks, confidence)
+        conf = np.where(conf >= min_confidence, conf, 0.0)
+        spread = np.nanmax(px[..., 1], axis=1) - np.nanmin(px[..., 1], axis=1)
+        spread = spread[np.isfinite(spread) & (spread > 0)]
+        if not len(spread):
+            raise InputError("the landmarks have no frame with the person in view")
+        if not sigma > 0:
+            raise InputError(f"landmark_sigma must be > 0, got {sigma}")
+        return cls(px, np.sqrt(conf), float(sigma * np.median(spread)))
+
+
+def link_point_indices(link: int) -> np.ndarray:
+    """Indices into ``POINT_NAMES`` of the points link ``link``'s solve fits."""
+    return np.array([POINT_NAMES.index(n) for n in LINK_POINTS[LINK_NAMES[link]]])
+
+
+def points_in_link_frame(body: Body, pos: np.ndarray, rot: np.ndarray, link: int) -> np.ndarray:
+    """(F, n, 3) the link's points in its own frame at the current poses.
+
+    Args:
+        body: the body.
+        pos: (F, 11, 3) link origins (m), ``LINK_NAMES`` order.
+        rot: (F, 11, 3, 3) link rotations.
+        link: the link solved; the others stay as they are, so its points move rigidly
+            with it.
+    """
+    g = body.geometry
+    lengths = {"head": g.head, "upper_arm": g.upper_arm, "forearm": g.forearm,
+               "thigh": g.thigh, "shank": g.shank}  # fmt: skip
+    out = []
+    for i in link_point_indices(link):
+        _, carrier, share = BODY_POINTS[POINT_NAMES[i]]
+        c = LINK_NAMES.index(carrier)
+        base = carrier.rsplit("_", 1)[0] if carrier.endswith(("_l", "_r")) else carrier
+        p = pos[:, c] + (share * lengths[base] if share else 0.0) * rot[:, c, :, 2]
+        out.append(np.einsum("fji,fj->fi", rot[:, link], p - pos[:, link]))
+    return np.stack(out, axis=1)
+
+
+def saturated_errors(camera: Camera, world: np.ndarray, targets: LandmarkTargets,
+                     points: np.ndarray, cap: float) -> np.ndarray:  # fmt: skip
+    """(F, 2n) the saturated errors of projected points (units of ``sigma_px``).
+
+    Args:
+        camera: the estimation's camera.
+        world: (F, n, 3) the points in the world (m).
+        targets: the landmarks.
+        points: (n,) their indices into ``POINT_NAMES``.
+        cap: where the error saturates (units).
+    """
+    uv, _ = camera.project(world)
+    e = (uv - targets.pixels[:, points]) / targets.sigma_px
+    e = np.nan_to_num(e, nan=0.0)
+    norm = np.linalg.norm(e, axis=-1, keepdims=True)
+    return (e / np.sqrt(1.0 + (norm / cap) ** 2)).reshape(len(e), -1)

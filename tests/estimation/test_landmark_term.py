@@ -1,0 +1,95 @@
+"""The landmark term: its geometry, its saturation, and an estimate it improves."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+from bodymodel.body import get_body
+from bodymodel.camera import Camera
+from bodymodel.kinematics import link_poses
+from bodymodel.poses import load_poses
+from bodymodel.skeleton import LINK_NAMES
+from estimation.evaluate import evaluate_qpos
+from estimation.keyframe_fit import BODY_POINTS, _Points
+from estimation.landmark_term import (
+    LINK_POINTS,
+    LandmarkTargets,
+    link_point_indices,
+    points_in_link_frame,
+    saturated_errors,
+)
+from estimation.optimizer import EstimateSettings, estimate_motion
+from estimation.synth import synthesise, synthetic_walk
+from estimation.video import VideoReader
+
+
+@pytest.fixture(scope="module")
+def walk(tmp_path_factory: pytest.TempPathFactory) -> dict:
+    out = tmp_path_factory.mktemp("lmk")
+    motion = synthetic_walk(20)
+    cam = Camera.orbit(35, 10, 3.2, (0.3, 0, 0.9), 96, 72)
+    synthesise(motion, out, every=8, noise_deg=4.0, camera=cam)
+    with VideoReader(Path(out) / "video.mp4") as v:
+        frames = v.read()
+    truth = np.asarray(motion.qpos)
+    pts = _Points(get_body())
+    uv, _ = cam.project(np.stack([pts(q) for q in truth]))
+    lm = np.full((len(truth), 33, 2), np.nan)
+    conf = np.zeros((len(truth), 33))
+    for i, (idx, _, _) in enumerate(BODY_POINTS.values()):
+        lm[:, list(idx)] = uv[:, i, None]
+        conf[:, list(idx)] = 0.9
+    return {"frames": frames, "camera": cam, "poses": load_poses(Path(out) / "keyframes.json"),
+            "truth": truth, "landmarks": lm, "confidence": conf}  # fmt: skip
+
+
+def test_points_ride_on_their_links(walk: dict) -> None:
+    body = get_body()
+    q = walk["truth"][:5]
+    pos, rot = link_poses(body, q)
+    world = np.stack([_Points(body)(x) for x in q])
+    for link in range(len(LINK_NAMES)):
+        local = points_in_link_frame(body, pos, rot, link)
+        back = np.einsum("fij,fnj->fni", rot[:, link], local) + pos[:, link, None]
+        assert np.allclose(back, world[:, link_point_indices(link)], atol=1e-12)
+    assert sorted({p for ps in LINK_POINTS.values() for p in ps}) == sorted(BODY_POINTS)
+
+
+def test_errors_saturate(walk: dict) -> None:
+    cam = walk["camera"]
+    world = np.array([[[0.3, 0.0, 0.9]]])
+    uv, _ = cam.project(world)
+    for off, expect in ((0.5, 0.5 / np.sqrt(1 + (0.5 / 3) ** 2)), (30.0, 30 / np.sqrt(101))):
+        t = LandmarkTargets(np.full((1, 13, 2), np.nan), np.zeros((1, 13)), 1.0)
+        t.pixels[0, 0] = uv[0, 0] - [off, 0.0]
+        e = saturated_errors(cam, world, t, np.array([0]), cap=3.0)
+        assert e[0, 0] == pytest.approx(expect) and e[0, 1] == pytest.approx(0.0, abs=1e-9)
+    # a missing landmark says nothing
+    t = LandmarkTargets(np.full((1, 13, 2), np.nan), np.zeros((1, 13)), 1.0)
+    assert np.all(saturated_errors(cam, world, t, np.array([0]), 3.0) == 0)
+
+
+def test_landmarks_improve_the_estimate(walk: dict) -> None:
+    p = walk["poses"]
+    lt = LandmarkTargets.from_landmarks(walk["landmarks"], walk["confidence"], 0.02)
+    out = {}
+    for name, targets in (("without", None), ("with", lt)):
+        s = EstimateSettings(max_iter=3, max_samples=120, self_check=False)
+        res = estimate_motion(get_body(), walk["camera"], walk["frames"], p.frames, p.qpos,
+                              30.0, s, landmarks=targets)  # fmt: skip
+        out[name] = evaluate_qpos(res.qpos, walk["truth"], p.frames)
+        assert np.array_equal(res.qpos[p.frames, 7:], p.qpos[:, 7:])  # keys stay exact
+        if targets is not None:
+            assert all(r.cost_after <= r.cost_before for r in res.links)
+            assert all("landmarks" in r.terms_after for r in res.links)
+    spline = evaluate_qpos(res.spline_qpos, walk["truth"], p.frames)
+    assert out["with"].mpjpe_mm < 0.75 * min(out["without"].mpjpe_mm, spline.mpjpe_mm), (
+        out,
+        spline,
+    )
