@@ -4,18 +4,9 @@ from __future__ import annotations
 
 import argparse
 import json
-from typing import TYPE_CHECKING
 
 from bodymodel.errors import InputError
 from hitogata.cli import add_command
-
-if TYPE_CHECKING:
-    import numpy as np
-
-    from bodymodel.camera import Camera
-    from estimation.keyframes import KeyframeRange
-    from estimation.landmark_term import LandmarkTargets
-    from estimation.settings import EstimateSettings
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -84,38 +75,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress lines")
 
 
-def _landmark_inputs(args: argparse.Namespace, camera: Camera, rng: KeyframeRange,
-                     settings: EstimateSettings) -> tuple[LandmarkTargets, np.ndarray]:  # fmt: skip
-    """The landmark targets and person masks of the estimated frames, at the camera's size
-    (undistorted like the frames, then scaled)."""
-    import cv2
-    import numpy as np
-
-    from bodymodel.calibration import undistort_pixels
-    from estimation.landmark_term import LandmarkTargets
-    from estimation.landmarks import load_landmarks
-
-    lm = load_landmarks(args.landmarks)
-    lm.check_video(args.video)
-    sl = slice(rng.start, rng.stop)
-    full = camera.scaled(1.0 / args.scale) if args.scale != 1.0 else camera
-    px = undistort_pixels(full, lm.landmarks[sl])
-    if args.scale != 1.0:
-        sx, sy = camera.width / full.width, camera.height / full.height
-        px = (px + 0.5) * np.array([sx, sy]) - 0.5
-    targets = LandmarkTargets.from_landmarks(px, lm.confidence[sl], settings.landmark_sigma)
-    masks = np.stack([cv2.resize(m, camera.size, interpolation=cv2.INTER_LINEAR) >= 128
-                      for m in lm.mask[sl]])  # fmt: skip
-    if full.distortion:
-        from bodymodel.calibration import undistort_maps
-
-        mx, my = undistort_maps(camera)
-        masks = np.stack([cv2.remap(m.astype(np.uint8), mx, my, cv2.INTER_NEAREST) > 0
-                          for m in masks])  # fmt: skip
-    masks[~lm.detected[sl]] = False
-    return targets, masks
-
-
 def run(args: argparse.Namespace) -> int:
     import numpy as np
 
@@ -163,7 +122,14 @@ def run(args: argparse.Namespace) -> int:
         fps = video.fps
     targets = masks = None
     if args.landmarks:
-        targets, masks = _landmark_inputs(args, camera, rng, settings)
+        from estimation.landmark_term import targets_and_masks
+        from estimation.landmarks import load_landmarks
+
+        lm = load_landmarks(args.landmarks)
+        lm.check_video(args.video)
+        full = camera.scaled(1.0 / args.scale) if args.scale != 1.0 else camera
+        targets, masks = targets_and_masks(lm, full, camera, rng.start, rng.stop,
+                                           settings.landmark_sigma)  # fmt: skip
     if not 0.5 <= args.height <= 2.5:
         raise InputError(f"--height must be a stature in metres (0.5-2.5), got {args.height}")
     body = get_body(BodyParams(height_m=args.height))
