@@ -98,7 +98,7 @@ class FitSettings:
 
     sigma_px: float = 0.01
     min_confidence: float = 0.3
-    direction_weight: float = 3.0
+    direction_weight: float = 10.0
     rest_weight: float = 0.05
     robust_scale: float = 3.0
     max_nfev: int = 100

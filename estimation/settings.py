@@ -122,7 +122,7 @@ class EstimateSettings:
     self_check: bool = True
     trust_weights: tuple[float, ...] = TRUST_WEIGHTS
     trust_z: float = TRUST_Z
-    landmark_weight: float = 1.0
+    landmark_weight: float = 0.3
     landmark_sigma: float = 0.02
     landmark_cap: float = 3.0
     seed: int = 0

@@ -80,7 +80,7 @@ def test_landmarks_improve_the_estimate(walk: dict) -> None:
     lt = LandmarkTargets.from_landmarks(walk["landmarks"], walk["confidence"], 0.02)
     out = {}
     for name, targets in (("without", None), ("with", lt)):
-        s = EstimateSettings(max_iter=3, max_samples=120, self_check=False)
+        s = EstimateSettings(max_iter=3, max_samples=120, self_check=False, landmark_weight=1.0)
         res = estimate_motion(get_body(), walk["camera"], walk["frames"], p.frames, p.qpos,
                               30.0, s, landmarks=targets)  # fmt: skip
         out[name] = evaluate_qpos(res.qpos, walk["truth"], p.frames)
