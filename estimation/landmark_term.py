@@ -36,7 +36,7 @@ if TYPE_CHECKING:
     from estimation.landmarks import Landmarks
 
 LINK_POINTS: dict[str, tuple[str, ...]] = {
-    "pelvis": ("hip_l", "hip_r"),
+    "pelvis": ("hip_l", "hip_r", "shoulder_l", "shoulder_r"),
     "torso": ("shoulder_l", "shoulder_r"),
     "head": ("head",),
     "upper_arm_l": ("elbow_l",),
