@@ -20,7 +20,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--from", dest="source", required=True, metavar="CALIB",
                    help="calibration file (.toml, .yml, .yaml)")  # fmt: skip
     p.add_argument("--name", help="the camera to take (needed when the file has several)")
-    p.add_argument("--video", help="check that the calibration's image size is this video's")
+    p.add_argument("--scale", type=float, default=1.0,
+                   help="the video was resized by this factor from the calibrated images "
+                   "(e.g. 0.5 for a 540x960 copy of a 1080x1920 camera; default 1)")  # fmt: skip
+    p.add_argument("--video", help="check that the camera's image size is this video's")
     p.add_argument("--out", required=True, help="output camera .json")
     p.add_argument("--force", action="store_true", help="overwrite an existing file")
 
@@ -33,15 +36,21 @@ def run(args: argparse.Namespace) -> int:
     out = check_output_path(args.out, (".json",))
     refuse_overwrite(out, args.force)
     chosen = pick_camera(read_calibration(args.source), args.name)
-    cam = chosen.camera
+    cam = chosen.camera if args.scale == 1.0 else chosen.camera.scaled(args.scale)
     if args.video:
         from estimation.video import VideoReader
 
         with VideoReader(args.video) as v:
             if v.source_size != cam.size:
                 raise InputError(
-                    f"camera {chosen.name!r} was calibrated at {cam.width}x{cam.height} but the "
-                    f"video {args.video} is {v.source_size[0]}x{v.source_size[1]}"
+                    f"camera {chosen.name!r} is {cam.width}x{cam.height}"
+                    + (
+                        f" (calibrated {chosen.camera.width}x{chosen.camera.height}, scaled "
+                        f"{args.scale:g})"
+                        if args.scale != 1.0
+                        else " as calibrated"
+                    )
+                    + f" but the video {args.video} is {v.source_size[0]}x{v.source_size[1]}"
                 )
     cam.save(out)
     axis = cam.rotation[:, 2]

@@ -40,7 +40,7 @@ def test_camera_errors_are_one_line(tmp_path: Path, capsys: pytest.CaptureFixtur
     video = tmp_path / "small.mp4"
     write_video(video, [np.zeros((48, 64, 3), np.uint8)] * 2, 30.0)
     cases.append((["--from", str(CALIB), "--name", "cam03", "--video", str(video)],
-                  "calibrated at 1088x1920 but the video"))  # fmt: skip
+                  "is 1088x1920 as calibrated but the video"))  # fmt: skip
     for argv, message in cases:
         assert main(["camera", *argv, "--out", str(out)]) == 2
         err = capsys.readouterr().err
@@ -52,3 +52,15 @@ def test_camera_errors_are_one_line(tmp_path: Path, capsys: pytest.CaptureFixtur
     assert main(["camera", "--from", str(CALIB), "--name", "cam01", "--out", str(out),
                  "--force"]) == 0  # fmt: skip
     assert Camera.load(out).size == (1080, 1920)
+
+
+def test_camera_of_a_resized_copy(tmp_path: Path) -> None:
+    out = tmp_path / "half.json"
+    video = tmp_path / "half.mp4"
+    write_video(video, [np.zeros((960, 540, 3), np.uint8)] * 2, 30.0)
+    assert main(["camera", "--from", str(CALIB), "--name", "cam01", "--scale", "0.5",
+                 "--video", str(video), "--out", str(out)]) == 0  # fmt: skip
+    half = Camera.load(out)
+    assert half.size == (540, 960) and half.fx == pytest.approx(1681.244873046875 / 2)
+    assert half.cx == pytest.approx((532.97369384375 + 0.5) / 2 - 0.5)
+    assert half.distortion == (-0.046183, 0.139983, 0.000608, 0.00069)  # the lens is the same
