@@ -15,6 +15,8 @@ from bodymodel.errors import HitogataError
 
 REPO = Path(__file__).resolve().parent.parent
 DATA = REPO / "tests" / "data" / "motions"
+VIDEO = REPO / "tests" / "data" / "video" / "pose2sim_cam01_540x960.mp4"
+CALIB = REPO / "tests" / "data" / "calibration" / "pose2sim_Calib.toml"
 
 
 def run_verb(argv: Sequence[str]) -> None:
@@ -93,6 +95,19 @@ def demo_steps(out: Path, n_components: int | None = None) -> list[list[str]]:
          "--out", o("walk_ic1x2.npz"), "--force"],
         ["render", o("walk_ic1x2.npz"), "--out", o("walk_ic1x2.mp4"), "--azimuth", "60",
          "--elevation", "10", "--follow", "--width", "480", "--height", "360", "--force"],
+        # 6. real footage: a person in a lab, one calibrated camera (Pose2Sim, a half-size
+        # cut), from landmarks to keyframes to motion, drawn over the video
+        ["landmarks", str(VIDEO), "--out", o("real_landmarks.npz"), "--force"],
+        ["camera", "--from", str(CALIB), "--name", "cam01", "--scale", "0.5", "--video",
+         str(VIDEO), "--out", o("real_camera.json"), "--force"],
+        ["keyframes", str(VIDEO), "--landmarks", o("real_landmarks.npz"), "--camera",
+         o("real_camera.json"), "--auto", "5", "--out", o("real_keyframes.json"), "--force"],
+        ["estimate", str(VIDEO), "--keyframes", o("real_keyframes.json"), "--camera",
+         o("real_camera.json"), "--landmarks", o("real_landmarks.npz"), "--scale", "0.5",
+         "--out", o("real_estimate.npz"), "--quiet", "--force"],
+        ["render", o("real_estimate.npz"), "--out", o("real_overlay.mp4"), "--camera",
+         o("real_camera.json"), "--overlay", str(VIDEO), "--alpha", "0.5", "--fast", "--force"],
+        ["ica", "fit", o("real_estimate.npz"), "--out", o("real_ica.npz"), "--force"],
     ]  # fmt: skip
     return steps
 
@@ -115,4 +130,8 @@ def run_demo(out: Path) -> None:
 
     torque_figure(out / "walk.npz", out / "torques.png")
     print(f"\nwrote {out / 'torques.png'}")
+    from hitogata.demo_figures import video_still
+
+    video_still(out / "real_overlay.mp4", out / "real_overlay.png", frame=15)
+    print(f"wrote {out / 'real_overlay.png'}")
     print(f"\ndemo finished in {time.perf_counter() - start:.0f} s; outputs in {out}/")

@@ -17,3 +17,14 @@ def torque_figure(motion_path: Path, png_path: Path) -> None:
     plot_time_series(png_path, torques.times, {"joint torques, floating base": norms},
                      labels=list(JOINT_NAMES), ylabel="|tau| (N m)", columns=1,
                      title="Joint torques (mj_inverse)")  # fmt: skip
+
+
+def video_still(video: Path, png_path: Path, frame: int) -> None:
+    """One frame of a video as a PNG (the README's pictures of overlays)."""
+    import imageio.v3 as iio
+
+    from bodymodel.fileio import atomic_path
+
+    rgb = iio.imread(video, index=frame)
+    with atomic_path(png_path) as tmp:
+        iio.imwrite(tmp, rgb, extension=".png")
