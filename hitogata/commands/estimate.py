@@ -124,8 +124,9 @@ def run(args: argparse.Namespace) -> int:
     if args.landmarks:
         from estimation.landmark_term import targets_and_masks
         from estimation.landmarks import load_landmarks
+        from estimation.sides import landmarks_with_consistent_sides
 
-        lm = load_landmarks(args.landmarks)
+        lm, _ = landmarks_with_consistent_sides(load_landmarks(args.landmarks))
         lm.check_video(args.video)
         full = camera.scaled(1.0 / args.scale) if args.scale != 1.0 else camera
         targets, masks = targets_and_masks(lm, full, camera, rng.start, rng.stop,

@@ -62,6 +62,7 @@ def run(args: argparse.Namespace) -> int:
     from estimation.camera_guess import camera_attitude, guess_camera, level_on_floor
     from estimation.keyframe_fit import fit_keyframes
     from estimation.landmarks import load_landmarks
+    from estimation.sides import landmarks_with_consistent_sides
     from hitogata.cli_util import refuse_overwrite
 
     out = check_output_path(args.out, (".json",))
@@ -72,6 +73,9 @@ def run(args: argparse.Namespace) -> int:
         refuse_overwrite(cam_out, args.force)
     lm = load_landmarks(args.landmarks)
     lm.check_video(args.video)
+    lm, swaps = landmarks_with_consistent_sides(lm)
+    if swaps:
+        print(f"note: left and right swapped back in {swaps} (frame, limb group) pairs")
     w, h = lm.image_size
     if args.camera:
         camera = Camera.load(args.camera)
