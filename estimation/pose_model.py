@@ -5,7 +5,7 @@ people, ``start`` on one of them, ``follow`` that person into the next frame), s
 another model can replace the one here. :class:`BlazePose` implements it with Google's
 BlazePose GHUM 3D (MediaPipe Pose, "full" landmark model) run on the LiteRT runtime,
 with the pre- and post-processing of MediaPipe's CPU graphs redone in NumPy and OpenCV
-(the constants are MediaPipe's; ``models/mediapipe/README.md`` names the files read):
+(the constants are MediaPipe's; ``estimation/models/README.md`` names the files read):
 
 - detector: the whole frame letterboxed (zero border) into 224x224 in [-1, 1]; 2254
   SSD anchors; boxes and 4 keypoints decoded, scores through a sigmoid, kept above 0.5;
@@ -46,7 +46,7 @@ from scipy.special import expit
 from bodymodel.arrays import readonly
 from bodymodel.errors import HitogataError, InputError
 
-MODEL_DIR = Path(__file__).resolve().parent.parent / "models" / "mediapipe"
+MODEL_DIR = Path(__file__).resolve().parent / "models"
 DETECTOR_FILE = "pose_detection.tflite"
 LANDMARK_FILE = "pose_landmark_full.tflite"
 
