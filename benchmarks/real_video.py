@@ -133,7 +133,8 @@ def scores(pred: np.ndarray, ref: np.ndarray) -> dict[str, float]:
             "pa_mpjpe_mm": float(np.nanmean(procrustes_error(pred, ref)) * 1e3)}  # fmt: skip
 
 
-def run_view(view: str, data: Path, auto: int, scale: float, max_px: float) -> dict:
+def run_view(view: str, data: Path, auto: int, scale: float, max_px: float,
+             settings: EstimateSettings | None = None) -> dict:  # fmt: skip
     cams = {c.name: c.camera for c in read_calibration(data / "Calib.toml")}
     names = sorted(cams)
     t = {}
@@ -174,7 +175,7 @@ def run_view(view: str, data: Path, auto: int, scale: float, max_px: float) -> d
     t["keyframes_s_per_key"] = (time.perf_counter() - t0) / len(keys)
     # estimate
     small = pin.scaled(scale)
-    settings = EstimateSettings()
+    settings = settings or EstimateSettings()
     with VideoReader(
         data / f"{view}.mp4", scale=scale, camera=pin if pin.distortion else None
     ) as v:
@@ -216,15 +217,17 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--scale", type=float, default=0.25, help="estimation scale (default 0.25)")
     ap.add_argument("--max-px", type=float, default=30.0,
                     help="reference points must reproject within this in both views (px)")  # fmt: skip
+    ap.add_argument("--settings", default="{}", help="JSON of EstimateSettings fields")
     ap.add_argument("--json", help="write the rows here")
     args = ap.parse_args(argv)
+    settings = EstimateSettings(**json.loads(args.settings))
     data = Path(args.data)
     if not (data / "Calib.toml").is_file():
         print(f"real_video: no Calib.toml in {data} (give --data)", file=sys.stderr)
         return 2
     rows = []
     for view in args.views.split(","):
-        rows.append(run_view(view, data, args.auto, args.scale, args.max_px))
+        rows.append(run_view(view, data, args.auto, args.scale, args.max_px, settings))
         r = rows[-1]
         print(f"{view}: PA-MPJPE peer {r['peer']['pa_mpjpe_mm']:.0f} spline "
               f"{r['spline']['pa_mpjpe_mm']:.0f} estimate {r['estimate']['pa_mpjpe_mm']:.0f} mm",
