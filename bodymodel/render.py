@@ -84,6 +84,10 @@ def geom_link_table(model: mujoco.MjModel) -> np.ndarray:
     return link_of_body[model.geom_bodyid]
 
 
+_FLOOR_GROUP = 5
+"""The floor geom's group in a renderer's model (groups 3-5 are off unless switched on)."""
+
+
 class BodyRenderer:
     """One MuJoCo offscreen renderer and its buffers, reused across frames.
 
@@ -138,6 +142,16 @@ class BodyRenderer:
         self._scene = mujoco.MjvScene(self.model, maxgeom=max(1000, 2 * self.model.ngeom))
         self._default_flags = np.array(self._scene.flags, copy=True)
         self._option = mujoco.MjvOption()
+        # the floor (z = 0) in a group of its own: hidden when the camera is below it
+        # (a person on a box or a stage, filmed from lower down), where the infinite
+        # plane would hide the whole body
+        # (unless a caller's model already hides it in a group that is off)
+        floor = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+        self._floor_shown = floor >= 0 and bool(
+            self._option.geomgroup[self.model.geom_group[floor]]
+        )
+        if self._floor_shown:
+            self.model.geom_group[floor] = _FLOOR_GROUP
         self._mjcam = mujoco.MjvCamera()
         self._mjcam.type = mujoco.mjtCamera.mjCAMERA_FIXED
         self._mjcam.fixedcamid = self._cam_id
@@ -170,6 +184,8 @@ class BodyRenderer:
             InputError: when its image is larger than the model's offscreen buffer.
         """
         check_fits(camera, self._limit)
+        if self._floor_shown:
+            self._option.geomgroup[_FLOOR_GROUP] = 1 if camera.position[2] > 0.0 else 0
         w, h = camera.width, camera.height
         if w > self._buffer_size[0] or h > self._buffer_size[1]:
             self._make_context(max(w, self._buffer_size[0]), max(h, self._buffer_size[1]))

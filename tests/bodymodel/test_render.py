@@ -195,3 +195,16 @@ def test_errors() -> None:
         r.set_camera(big)
     with pytest.raises(ValueError, match="add_camera"):
         BodyRenderer(BODY, cam, model=BODY.model)
+
+
+def test_a_camera_below_the_floor_still_sees_the_body() -> None:
+    """A person on a box filmed from lower down: the floor the feet stand on is above the
+    camera, and the infinite plane must not hide the body."""
+    below = Camera.look_at((3.0, 0.0, -0.3), (0.0, 0.0, 0.9), width=160, height=120)
+    above = Camera.look_at((3.0, 0.0, 0.3), (0.0, 0.0, 0.9), width=160, height=120)
+    with BodyRenderer(BODY, below, fast=True) as r:
+        seen_below = (r.link_mask(BODY.standing_qpos()) >= 0).sum()
+        r.set_camera(above)
+        depth_above = r.depth(BODY.standing_qpos())
+    assert seen_below > 500
+    assert np.isfinite(depth_above[-1]).all()  # from above, the floor is there again
