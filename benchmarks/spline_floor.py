@@ -1,0 +1,84 @@
+"""How close the estimator's representation can come to the truth, keyframes fixed.
+
+The refinement moves the spline's free control values (everything but the keyframes'
+own values, knots every 5 frames). This script fits those values to the true hinge
+angles by linear least squares, with the keyframes as ``hitogata synth`` makes them
+(every K frames, optionally noisy), and reports the mean hinge error on the
+non-keyframes of that best possible curve against the spline's: the floor below which
+no image term can bring the estimate. No video is rendered.
+
+    python benchmarks/spline_floor.py                  # every benchmark motion, 10/15/30
+    python benchmarks/spline_floor.py --motions punch --every 15 --noise 3
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import sys
+from pathlib import Path
+
+import numpy as np
+
+_HERE = Path(__file__).resolve().parent
+sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
+
+from estimation.splines import MotionSpline  # noqa: E402
+from estimation.synth import keyframe_numbers, noisy_keyframes  # noqa: E402
+
+
+def _estimation_benchmark():
+    """benchmarks/estimation.py, for its motions and variants (named like our package)."""
+    spec = importlib.util.spec_from_file_location("estimation_benchmark", _HERE / "estimation.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def floor(motion_qpos: np.ndarray, keys: np.ndarray, key_qpos: np.ndarray,
+          knot_step: int = 5) -> tuple[float, float]:  # fmt: skip
+    """(spline, best) mean absolute hinge error (deg) on the non-keyframes."""
+    n = len(motion_qpos)
+    ms = MotionSpline.from_keyframes(keys, key_qpos).subdivide_every(knot_step)
+    basis = ms.spline.basis(np.arange(n))
+    c = np.array(ms.spline.control)
+    free = ms.spline.free_rows
+    target = motion_qpos[:, 7:]
+    fixed = basis[:, ~free] @ c[~free, 6:]
+    sol, *_ = np.linalg.lstsq(basis[:, free], target - fixed, rcond=None)
+    best = fixed + basis[:, free] @ sol
+    rest = np.setdiff1d(np.arange(n), keys)
+    err = lambda v: float(np.degrees(np.abs(v[rest] - target[rest])).mean())  # noqa: E731
+    return err(basis @ c[:, 6:]), err(best)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)  # fmt: skip
+    ap.add_argument("--motions", default="clips,variants,unseen")
+    ap.add_argument("--every", default="10,15,30")
+    ap.add_argument("--noise", default="0,3")
+    ap.add_argument("--seed", type=int, default=1)
+    args = ap.parse_args(argv)
+    bench = _estimation_benchmark()
+    print("| motion | every | noise | spline deg | best with keys fixed deg | ratio |")
+    print("|---|---|---|---|---|---|")
+    held = []
+    for spec in bench.expand(args.motions):
+        motion, _ = bench.make_motion(spec)
+        q = np.asarray(motion.qpos)
+        for k in (int(x) for x in args.every.split(",")):
+            for s in (float(x) for x in args.noise.split(",")):
+                keys = keyframe_numbers(len(q), k)
+                poses = noisy_keyframes(motion, keys, s, args.seed)
+                sp, best = floor(q, poses.frames, poses.qpos)
+                print(f"| {spec} | {k} | {s:g} | {sp:.2f} | {best:.2f} | {best / sp:.3f} |")
+                if bench.family(spec) not in bench.TUNED and (k, s) == (15, 3.0):
+                    held.append(best / sp)
+    if held:
+        print(f"\nheld-out rows every 15, noise 3: mean ratio {np.mean(held):.3f} over {len(held)}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
