@@ -289,6 +289,16 @@ def replay_lines(rows: list[dict], zs: list[float]) -> list[str]:
         for label, sel in (("tuned", tuned), ("held-out", held)):
             if sel:
                 lines.append(stats(f"replay z={z:g} {label}", sel, ratio[z]))
+    # the oracle: each link takes the better of spline and whole refinement by the truth
+    oracle = []
+    for r in rows:
+        la = r["patent"]["check"]["link_abs"]
+        best = sum(min(v) for k, v in la.items() if k != "_count") / la["_count"][0]
+        oracle.append(best / r["spline"]["hinge_deg"])
+    for label, sel in (("tuned", tuned), ("held-out", held)):
+        if sel:
+            lines.append(stats(f"oracle (per link the better of the two, by the truth) {label}",
+                               sel, oracle))  # fmt: skip
     families = sorted({r["family"] for r in rows})
     chosen, lofo = {}, [0.0] * len(rows)
     for fam in families:
@@ -425,8 +435,11 @@ def main(argv: list[str] | None = None) -> int:
         rows = {(r["motion"], r["every"], r["noise_deg"]): r for d in docs for r in d["rows"]}
         print(summary(sorted(rows.values(), key=_row_order), docs[0]["methods"]))
         if args.replay:
-            print("\n".join(replay_lines(list(rows.values()),
-                                          [float(z) for z in args.replay.split(",")])))
+            print(
+                "\n".join(
+                    replay_lines(list(rows.values()), [float(z) for z in args.replay.split(",")])
+                )
+            )
         return 0
     candidates = json.loads(args.candidates) if args.candidates else [json.loads(args.settings)]
     grid = [(int(k), float(s)) for k in args.every.split(",") for s in args.noise.split(",")]
