@@ -79,10 +79,11 @@ from bodymodel.retarget import import_motion  # noqa: E402
 from bodymodel.skeleton import LINK_NAMES  # noqa: E402
 from bodymodel.variants import mirror, retime, reverse  # noqa: E402
 from estimation.evaluate import evaluate_qpos  # noqa: E402
+from estimation.landmark_term import LandmarkTargets  # noqa: E402
 from estimation.optimizer import EstimateSettings, estimate_motion  # noqa: E402
 from estimation.procedural import PROCEDURAL  # noqa: E402
 from estimation.self_check import choose_weight  # noqa: E402
-from estimation.synth import VIEWS, framing_camera, synthesise  # noqa: E402
+from estimation.synth import VIEWS, framing_camera, synthesise, synthetic_landmarks  # noqa: E402
 from estimation.video import VideoReader  # noqa: E402
 
 DATA = Path(__file__).resolve().parent.parent / "tests" / "data" / "motions"
@@ -175,8 +176,13 @@ def expand(names: str) -> list[str]:
 
 
 def run_case(spec: str, every: int, noise: float, methods: list[str], settings: dict,
-             seed: int) -> dict:  # fmt: skip
-    """One row: synthesise, estimate with every method, score."""
+             seed: int, landmarks_px: float | None = None) -> dict:  # fmt: skip
+    """One row: synthesise, estimate with every method, score.
+
+    With ``landmarks_px`` the estimate also gets 2D landmarks made from the true joints
+    with that much noise (:func:`~estimation.synth.synthetic_landmarks`): an ideal pose
+    model, the landmark term's best case.
+    """
     motion, view = make_motion(spec)
     body = get_body(motion.body)
     cam = framing_camera(motion, 320, 240, *VIEWS[view]) if view else None
@@ -188,6 +194,12 @@ def run_case(spec: str, every: int, noise: float, methods: list[str], settings: 
         poses = load_poses(res.keyframes)
     row = {"motion": spec, "family": family(spec), "tuned": family(spec) in TUNED,
            "frames": motion.n_frames, "every": every, "noise_deg": noise}  # fmt: skip
+    targets = None
+    if landmarks_px is not None:
+        lm, conf = synthetic_landmarks(cam, body, np.asarray(motion.qpos), landmarks_px,
+                                       seed=seed + 11)  # fmt: skip
+        targets = LandmarkTargets.from_landmarks(lm, conf, EstimateSettings().landmark_sigma)
+        row["landmarks_px"] = landmarks_px
     for method in methods:
         name = method
         free = method.endswith(FREE)
@@ -197,7 +209,8 @@ def run_case(spec: str, every: int, noise: float, methods: list[str], settings: 
             method = method[: -len(FREE)]
         s = EstimateSettings(**{"method": method, "free_keys": free, **settings})
         t0 = time.perf_counter()
-        est = estimate_motion(body, cam, frames, poses.frames, poses.qpos, fps, s)
+        est = estimate_motion(body, cam, frames, poses.frames, poses.qpos, fps, s,
+                              landmarks=targets if method != "spline" else None)  # fmt: skip
         sec = time.perf_counter() - t0
         m = evaluate_qpos(est.qpos, np.asarray(motion.qpos), poses.frames, res.visibility, body)
         cell = {"hinge_deg": m.hinge_deg, "s_per_frame": sec / motion.n_frames,
@@ -427,6 +440,9 @@ def main(argv: list[str] | None = None) -> int:
                     "those rows are not run again, and are kept in the output")  # fmt: skip
     ap.add_argument("--replay", help="with --summary: margins z of the self-check "
                     "(comma-separated) to replay the checked estimate with")  # fmt: skip
+    ap.add_argument("--landmarks", type=float, metavar="PX",
+                    help="give the estimate 2D landmarks of the true joints with PX pixels "
+                    "of noise (an ideal pose model)")  # fmt: skip
     ap.add_argument("--seed", type=int, default=1)
     args = ap.parse_args(argv)
     methods = args.methods.split(",")
@@ -459,8 +475,8 @@ def main(argv: list[str] | None = None) -> int:
     jobs = [(ci, c) for ci in range(len(candidates)) for c in cases]
     t0 = time.perf_counter()
     with ProcessPoolExecutor(max_workers=max(1, args.jobs)) as pool:
-        futures = [pool.submit(run_case, spec, k, s, methods, candidates[ci], args.seed)
-                   for ci, (spec, k, s) in jobs]  # fmt: skip
+        futures = [pool.submit(run_case, spec, k, s, methods, candidates[ci], args.seed,
+                               args.landmarks) for ci, (spec, k, s) in jobs]  # fmt: skip
         for (ci, _), fut in zip(jobs, futures):
             row = fut.result()
             rows_by_candidate[ci].append(row)

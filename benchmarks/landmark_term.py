@@ -43,17 +43,14 @@ from bodymodel.body import get_body  # noqa: E402
 from bodymodel.camera import Camera  # noqa: E402
 from bodymodel.poses import load_poses  # noqa: E402
 from estimation.evaluate import evaluate_qpos  # noqa: E402
-from estimation.keyframe_fit import BODY_POINTS, _Points  # noqa: E402
 from estimation.landmark_term import LandmarkTargets  # noqa: E402
 from estimation.optimizer import EstimateSettings, estimate_motion  # noqa: E402
-from estimation.synth import VIEWS, framing_camera, synthesise  # noqa: E402
+from estimation.synth import VIEWS, framing_camera, synthesise, synthetic_landmarks  # noqa: E402
 from estimation.video import VideoReader  # noqa: E402
 
 CONDITIONS = ((1.0, 0.0, 0.0), (3.0, 0.0, 0.0), (6.0, 0.0, 0.0), (3.0, 0.1, 0.0),
               (3.0, 0.0, 0.05))  # fmt: skip
 """(px, outliers, swaps) of the default rows."""
-_LEFT = [11, 13, 15, 23, 25, 27, 7]
-_RIGHT = [12, 14, 16, 24, 26, 28, 8]
 
 
 def _estimation_benchmark():
@@ -62,27 +59,6 @@ def _estimation_benchmark():
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
-
-
-def spoilt_landmarks(camera: Camera, points: np.ndarray, px: float, outliers: float,
-                     swaps: float, seed: int) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
-    """(F, 33, 2) landmarks and (F, 33) confidence from (F, 13, 3) true body points."""
-    rng = np.random.default_rng(seed)
-    uv, _ = camera.project(points)
-    n = len(points)
-    lm = np.full((n, 33, 2), np.nan)
-    conf = np.zeros((n, 33))
-    for i, (idx, _, _) in enumerate(BODY_POINTS.values()):
-        for j in idx:
-            lm[:, j] = uv[:, i] + rng.normal(0.0, px, (n, 2))
-            conf[:, j] = 0.9
-    used = np.flatnonzero(conf[0] > 0)
-    bad = rng.random((n, len(used))) < outliers
-    rand = rng.random((n, len(used), 2)) * [camera.width, camera.height]
-    lm[:, used] = np.where(bad[..., None], rand, lm[:, used])
-    flip = rng.random(n) < swaps
-    lm[np.ix_(flip, _LEFT + _RIGHT)] = lm[np.ix_(flip, _RIGHT + _LEFT)]
-    return lm, conf
 
 
 def run_row(spec: str, every: int, noise: float, cond: tuple[float, float, float],
@@ -97,9 +73,7 @@ def run_row(spec: str, every: int, noise: float, cond: tuple[float, float, float
         cam = Camera.load(res.camera)
         poses = load_poses(res.keyframes)
     truth = np.asarray(motion.qpos)
-    pts = _Points(body)
-    points = np.stack([pts(q) for q in truth])
-    lm, conf = spoilt_landmarks(cam, points, *cond, seed=seed + 11)
+    lm, conf = synthetic_landmarks(cam, body, truth, *cond, seed=seed + 11)
     row = {"motion": spec, "every": every, "noise_deg": noise, "px": cond[0],
            "outliers": cond[1], "swaps": cond[2]}  # fmt: skip
     for w in weights:

@@ -155,6 +155,50 @@ def noisy_keyframes(motion: Motion, frames: np.ndarray, noise_deg: float, seed: 
     return PoseSet(frames, q, np.ones(len(frames), bool), np.ones(len(frames)), motion.fps)
 
 
+_LEFT_LM = [7, 11, 13, 15, 23, 25, 27]
+_RIGHT_LM = [8, 12, 14, 16, 24, 26, 28]
+
+
+def synthetic_landmarks(camera: Camera, body: Body, qpos: np.ndarray, px: float = 0.0,
+                        outliers: float = 0.0, swaps: float = 0.0, seed: int = 0
+                        ) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """MediaPipe-like 2D landmarks of a known motion, spoilt as a pose model spoils them.
+
+    The body points of :data:`estimation.keyframe_fit.BODY_POINTS` are projected through
+    the camera; then Gaussian noise of ``px`` pixels per axis, a share ``outliers`` of
+    landmarks replaced by a random pixel of the image (still confident), and a share
+    ``swaps`` of frames whose left and right landmarks are exchanged.
+
+    Args:
+        camera: the video's camera.
+        body: the body.
+        qpos: (F, 37) the true poses.
+
+    Returns:
+        ``(landmarks, confidence)``: (F, 33, 2) pixels (NaN for the landmarks no body
+        point stands for) and (F, 33) confidence (0.9 where there is a landmark).
+    """
+    from estimation.keyframe_fit import BODY_POINTS, _Points
+
+    rng = np.random.default_rng(seed)
+    pts = _Points(body)
+    uv, _ = camera.project(np.stack([pts(q) for q in np.asarray(qpos)]))
+    n = len(uv)
+    lm = np.full((n, 33, 2), np.nan)
+    conf = np.zeros((n, 33))
+    for i, (idx, _, _) in enumerate(BODY_POINTS.values()):
+        for j in idx:
+            lm[:, j] = uv[:, i] + rng.normal(0.0, px, (n, 2))
+            conf[:, j] = 0.9
+    used = np.flatnonzero(conf[0] > 0)
+    bad = rng.random((n, len(used))) < outliers
+    rand = rng.random((n, len(used), 2)) * [camera.width, camera.height]
+    lm[:, used] = np.where(bad[..., None], rand, lm[:, used])
+    flip = rng.random(n) < swaps
+    lm[np.ix_(flip, _LEFT_LM + _RIGHT_LM)] = lm[np.ix_(flip, _RIGHT_LM + _LEFT_LM)]
+    return lm, conf
+
+
 def synthesise(
     motion: Motion,
     out_dir: str | os.PathLike,

@@ -59,3 +59,25 @@ def test_synthesise_writes_video_camera_keyframes_truth(tmp_path: Path) -> None:
         vis = z["visibility"]
     assert vis.shape == (12, 11) and ((vis >= 0) & (vis <= 1)).all()
     assert json.loads(res.keyframes.read_text())["format"] == "hitogata-poses"
+
+
+def test_synthetic_landmarks_are_the_projected_joints_spoilt_as_asked() -> None:
+    from bodymodel.body import get_body
+    from bodymodel.camera import Camera
+    from estimation.keyframe_fit import POINT_NAMES, _Points
+    from estimation.synth import synthetic_landmarks
+
+    body = get_body()
+    cam = Camera.look_at((3.0, 0.0, 1.0), (0.0, 0.0, 0.9), width=320, height=240)
+    q = np.tile(body.standing_qpos(), (200, 1))
+    exact, conf = synthetic_landmarks(cam, body, q)
+    knee = cam.project(_Points(body)(q[0])[POINT_NAMES.index("knee_l")])[0]
+    assert np.allclose(exact[:, 25], knee) and conf[0, 25] == 0.9 and np.isnan(exact[0, 0]).all()
+    noisy, _ = synthetic_landmarks(cam, body, q, px=2.0, seed=3)
+    assert abs(np.nanstd(noisy - exact) - 2.0) < 0.1
+    swapped, _ = synthetic_landmarks(cam, body, q, swaps=0.25, seed=3)
+    flipped = np.all(np.isclose(swapped[:, 11], exact[:, 12]), axis=1)
+    assert 0.15 < flipped.mean() < 0.35  # about a quarter of the frames
+    wild, _ = synthetic_landmarks(cam, body, q, outliers=0.1, seed=3)
+    moved = np.linalg.norm(wild - exact, axis=-1) > 1e-9
+    assert 0.05 < moved[:, 11:29].mean() < 0.15
