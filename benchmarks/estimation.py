@@ -60,6 +60,7 @@ import sys
 import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -70,11 +71,11 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 _HERE = Path(__file__).resolve().parent
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 
-from bodymodel.body import get_body  # noqa: E402
+from bodymodel.body import Body, get_body  # noqa: E402
 from bodymodel.camera import Camera  # noqa: E402
 from bodymodel.dynamics import LINK_DOFS  # noqa: E402
 from bodymodel.motion import Motion  # noqa: E402
-from bodymodel.poses import load_poses  # noqa: E402
+from bodymodel.poses import PoseSet, load_poses  # noqa: E402
 from bodymodel.retarget import import_motion  # noqa: E402
 from bodymodel.skeleton import LINK_NAMES  # noqa: E402
 from bodymodel.variants import mirror, retime, reverse  # noqa: E402
@@ -83,7 +84,13 @@ from estimation.landmark_term import LandmarkTargets  # noqa: E402
 from estimation.optimizer import EstimateSettings, estimate_motion  # noqa: E402
 from estimation.procedural import PROCEDURAL  # noqa: E402
 from estimation.self_check import choose_weight  # noqa: E402
-from estimation.synth import VIEWS, framing_camera, synthesise, synthetic_landmarks  # noqa: E402
+from estimation.synth import (  # noqa: E402
+    VIEWS,
+    SynthResult,
+    framing_camera,
+    synthesise,
+    synthetic_landmarks,
+)
 from estimation.video import VideoReader  # noqa: E402
 
 DATA = Path(__file__).resolve().parent.parent / "tests" / "data" / "motions"
@@ -175,14 +182,32 @@ def expand(names: str) -> list[str]:
     return out
 
 
-def run_case(spec: str, every: int, noise: float, methods: list[str], settings: dict,
-             seed: int, landmarks_px: float | None = None) -> dict:  # fmt: skip
-    """One row: synthesise, estimate with every method, score.
+@dataclass(frozen=True)
+class SyntheticCase:
+    """A benchmark motion rendered as ``hitogata synth`` renders it, read back.
 
-    With ``landmarks_px`` the estimate also gets 2D landmarks made from the true joints
-    with that much noise (:func:`~estimation.synth.synthetic_landmarks`): an ideal pose
-    model, the landmark term's best case.
+    Attributes:
+        motion: the true motion.
+        body: its body.
+        camera: the video's camera.
+        frames: (F, H, W) float32 luminance of the video.
+        fps: its frame rate.
+        poses: the keyframes (every K frames, with their noise).
+        synth: what :func:`~estimation.synth.synthesise` wrote (its visibility is used).
     """
+
+    motion: Motion
+    body: Body
+    camera: Camera
+    frames: np.ndarray
+    fps: float
+    poses: PoseSet
+    synth: SynthResult
+
+
+def synthetic_case(spec: str, every: int, noise: float, seed: int) -> SyntheticCase:
+    """Render ``spec`` (a motion of :func:`make_motion`) at 320x240 with keyframes every
+    ``every`` frames and ``noise`` deg of keyframe noise, and read it back."""
     motion, view = make_motion(spec)
     body = get_body(motion.body)
     cam = framing_camera(motion, 320, 240, *VIEWS[view]) if view else None
@@ -192,6 +217,20 @@ def run_case(spec: str, every: int, noise: float, methods: list[str], settings: 
             frames, fps = v.read(), v.fps
         cam = Camera.load(res.camera)
         poses = load_poses(res.keyframes)
+    return SyntheticCase(motion, body, cam, frames, fps, poses, res)
+
+
+def run_case(spec: str, every: int, noise: float, methods: list[str], settings: dict,
+             seed: int, landmarks_px: float | None = None) -> dict:  # fmt: skip
+    """One row: synthesise, estimate with every method, score.
+
+    With ``landmarks_px`` the estimate also gets 2D landmarks made from the true joints
+    with that much noise (:func:`~estimation.synth.synthetic_landmarks`): an ideal pose
+    model, the landmark term's best case.
+    """
+    c = synthetic_case(spec, every, noise, seed)
+    motion, body, cam, frames, fps, poses, res = (c.motion, c.body, c.camera, c.frames, c.fps,
+                                                  c.poses, c.synth)  # fmt: skip
     row = {"motion": spec, "family": family(spec), "tuned": family(spec) in TUNED,
            "frames": motion.n_frames, "every": every, "noise_deg": noise}  # fmt: skip
     targets = None

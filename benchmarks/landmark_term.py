@@ -25,11 +25,11 @@ walk,run``) and reported on the others.
 from __future__ import annotations
 
 import argparse
+import functools
 import importlib.util
 import json
 import os
 import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -39,40 +39,32 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 _HERE = Path(__file__).resolve().parent
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 
-from bodymodel.body import get_body  # noqa: E402
-from bodymodel.camera import Camera  # noqa: E402
-from bodymodel.poses import load_poses  # noqa: E402
 from estimation.evaluate import evaluate_qpos  # noqa: E402
 from estimation.landmark_term import LandmarkTargets  # noqa: E402
 from estimation.optimizer import EstimateSettings, estimate_motion  # noqa: E402
-from estimation.synth import VIEWS, framing_camera, synthesise, synthetic_landmarks  # noqa: E402
-from estimation.video import VideoReader  # noqa: E402
+from estimation.synth import synthetic_landmarks  # noqa: E402
 
 CONDITIONS = ((1.0, 0.0, 0.0), (3.0, 0.0, 0.0), (6.0, 0.0, 0.0), (3.0, 0.1, 0.0),
               (3.0, 0.0, 0.05))  # fmt: skip
 """(px, outliers, swaps) of the default rows."""
 
 
+@functools.lru_cache(maxsize=1)
 def _estimation_benchmark():
     """benchmarks/estimation.py, for its motions and variants (named like our package)."""
     spec = importlib.util.spec_from_file_location("estimation_benchmark", _HERE / "estimation.py")
     mod = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = mod  # its dataclasses look themselves up there
     spec.loader.exec_module(mod)
     return mod
 
 
 def run_row(spec: str, every: int, noise: float, cond: tuple[float, float, float],
             weights: list[float], seed: int) -> dict:  # fmt: skip
-    motion, view = _estimation_benchmark().make_motion(spec)
-    body = get_body(motion.body)
-    cam = framing_camera(motion, 320, 240, *VIEWS[view]) if view else None
-    with tempfile.TemporaryDirectory() as tmp:
-        res = synthesise(motion, tmp, every=every, noise_deg=noise, camera=cam, seed=seed)
-        with VideoReader(res.video) as v:
-            frames, fps = v.read(), v.fps
-        cam = Camera.load(res.camera)
-        poses = load_poses(res.keyframes)
-    truth = np.asarray(motion.qpos)
+    c = _estimation_benchmark().synthetic_case(spec, every, noise, seed)
+    body, cam, poses, res = c.body, c.camera, c.poses, c.synth
+    frames, fps = c.frames, c.fps
+    truth = np.asarray(c.motion.qpos)
     lm, conf = synthetic_landmarks(cam, body, truth, *cond, seed=seed + 11)
     row = {"motion": spec, "every": every, "noise_deg": noise, "px": cond[0],
            "outliers": cond[1], "swaps": cond[2]}  # fmt: skip

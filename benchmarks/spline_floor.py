@@ -31,6 +31,7 @@ def _estimation_benchmark():
     """benchmarks/estimation.py, for its motions and variants (named like our package)."""
     spec = importlib.util.spec_from_file_location("estimation_benchmark", _HERE / "estimation.py")
     mod = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = mod  # its dataclasses look themselves up there
     spec.loader.exec_module(mod)
     return mod
 
