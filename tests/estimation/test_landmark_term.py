@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import os
-from pathlib import Path
+from collections.abc import Callable
 
 import numpy as np
 import pytest
@@ -11,9 +11,7 @@ import pytest
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 from bodymodel.body import get_body
-from bodymodel.camera import Camera
 from bodymodel.kinematics import link_poses
-from bodymodel.poses import load_poses
 from bodymodel.skeleton import LINK_NAMES
 from estimation.evaluate import evaluate_qpos
 from estimation.keyframe_fit import BODY_POINTS, _Points
@@ -25,28 +23,14 @@ from estimation.landmark_term import (
     saturated_errors,
 )
 from estimation.optimizer import EstimateSettings, estimate_motion
-from estimation.synth import synthesise, synthetic_walk
-from estimation.video import VideoReader
+from estimation.synth import synthetic_landmarks
 
 
 @pytest.fixture(scope="module")
-def walk(tmp_path_factory: pytest.TempPathFactory) -> dict:
-    out = tmp_path_factory.mktemp("lmk")
-    motion = synthetic_walk(20)
-    cam = Camera.orbit(35, 10, 3.2, (0.3, 0, 0.9), 96, 72)
-    synthesise(motion, out, every=8, noise_deg=4.0, camera=cam)
-    with VideoReader(Path(out) / "video.mp4") as v:
-        frames = v.read()
-    truth = np.asarray(motion.qpos)
-    pts = _Points(get_body())
-    uv, _ = cam.project(np.stack([pts(q) for q in truth]))
-    lm = np.full((len(truth), 33, 2), np.nan)
-    conf = np.zeros((len(truth), 33))
-    for i, (idx, _, _) in enumerate(BODY_POINTS.values()):
-        lm[:, list(idx)] = uv[:, i, None]
-        conf[:, list(idx)] = 0.9
-    return {"frames": frames, "camera": cam, "poses": load_poses(Path(out) / "keyframes.json"),
-            "truth": truth, "landmarks": lm, "confidence": conf}  # fmt: skip
+def walk(tiny_walk: Callable[[float], dict]) -> dict:
+    data = tiny_walk(4.0)
+    lm, conf = synthetic_landmarks(data["camera"], get_body(), data["truth"])
+    return {**data, "landmarks": lm, "confidence": conf}
 
 
 def test_points_ride_on_their_links(walk: dict) -> None:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -13,7 +14,6 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 from bodymodel.body import get_body
 from bodymodel.camera import Camera
 from bodymodel.errors import InputError
-from bodymodel.poses import load_poses
 from bodymodel.render import BodyRenderer
 from bodymodel.skeleton import DOF_NAMES, LINK_NAMES
 from estimation.optimizer import (
@@ -30,15 +30,8 @@ FAST = dict(max_iter=3, max_samples=120)
 
 
 @pytest.fixture(scope="module")
-def tiny(tmp_path_factory: pytest.TempPathFactory) -> dict:
-    out = tmp_path_factory.mktemp("tiny")
-    motion = synthetic_walk(20)
-    cam = Camera.orbit(35, 10, 3.2, (0.3, 0, 0.9), 96, 72)
-    synthesise(motion, out, every=8, noise_deg=2.0, camera=cam)
-    with VideoReader(Path(out) / "video.mp4") as v:
-        frames = v.read()
-    return {"frames": frames, "camera": cam, "poses": load_poses(Path(out) / "keyframes.json"),
-            "truth": np.asarray(motion.qpos), "fps": 30.0}  # fmt: skip
+def tiny(tiny_walk: Callable[[float], dict]) -> dict:
+    return tiny_walk(2.0)
 
 
 def _run(tiny: dict, **kw: object):
