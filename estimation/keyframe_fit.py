@@ -155,16 +155,28 @@ def landmark_targets(landmarks: np.ndarray, confidence: np.ndarray
     return targets, conf
 
 
+def point_offsets(body: Body) -> tuple[np.ndarray, np.ndarray]:
+    """Where the body points sit: ``(links, offsets)``, (13,) each.
+
+    ``links`` are indices into ``LINK_NAMES`` of the link carrying each point of
+    ``POINT_NAMES`` and ``offsets`` the point's position along that link's z axis from
+    its origin (m): 0 at the joint, minus the length at a limb's far end.
+    """
+    g = body.geometry
+    links = np.array([LINK_NAMES.index(link) for _, link, _ in BODY_POINTS.values()])
+    offsets = np.array([share * getattr(g, _LINK_LENGTH[link]) if share else 0.0
+                        for _, link, share in BODY_POINTS.values()])  # fmt: skip
+    return links, offsets
+
+
 class _Points:
     """World positions of the body points for one pose (one MjData, reused)."""
 
     def __init__(self, body: Body) -> None:
         self.body = body
         self.data = mujoco.MjData(body.model)
-        g = body.geometry
-        self.ids = np.array([body.link_ids[link] for _, link, _ in BODY_POINTS.values()])
-        self.offset = np.array([share * getattr(g, _LINK_LENGTH[link]) if share else 0.0
-                                for _, link, share in BODY_POINTS.values()])  # fmt: skip
+        links, self.offset = point_offsets(body)
+        self.ids = np.array([body.link_ids[LINK_NAMES[i]] for i in links])
 
     def __call__(self, qpos: np.ndarray) -> np.ndarray:
         """(13, 3) world positions (m) of ``POINT_NAMES`` at a (37,) pose."""
@@ -199,7 +211,7 @@ def _start_root(camera: Camera, body: Body, targets: np.ndarray, world: np.ndarr
     if world is not None and np.isfinite(world[[idx["hip_l"], idx["hip_r"]]]).all():
         w = world @ camera.rotation.T  # camera axes to world axes
         left = w[idx["hip_l"]] - w[idx["hip_r"]] + w[idx["shoulder_l"]] - w[idx["shoulder_r"]]
-        up = (w[idx["shoulder_l"]] + w[idx["shoulder_r"]] - w[idx["hip_l"]] - w[idx["hip_r"]])
+        up = w[idx["shoulder_l"]] + w[idx["shoulder_r"]] - w[idx["hip_l"]] - w[idx["hip_r"]]
     else:
         # from the image: up is from hips to shoulders, left points across the camera
         up = camera.pixel_rays(shoulders) - camera.pixel_rays(hips)
@@ -275,7 +287,7 @@ def fit_pose(body: Body, camera: Camera, landmarks: np.ndarray, confidence: np.n
             q[7:] = x[6:]
         p = points(q)
         uv, depth = camera.project(p)
-        r = (np.nan_to_num(uv - targets, nan=0.0) * (wts * scale)[:, None])
+        r = np.nan_to_num(uv - targets, nan=0.0) * (wts * scale)[:, None]
         if root_only:
             r = r * trunk[:, None]
         out = [r.ravel(), 10.0 * np.maximum(0.0, 0.2 - depth)]  # in front of the camera
@@ -349,4 +361,4 @@ def fit_keyframes(body: Body, camera: Camera, landmarks: np.ndarray, confidence:
 
 
 __all__ = ["BODY_POINTS", "LINK_NAMES", "POINT_NAMES", "FitResult", "FitSettings",
-           "fit_keyframes", "fit_pose", "landmark_targets"]  # fmt: skip
+           "fit_keyframes", "fit_pose", "landmark_targets", "point_offsets"]  # fmt: skip

@@ -30,7 +30,7 @@ from bodymodel.calibration import undistort_maps, undistort_pixels
 from bodymodel.camera import Camera
 from bodymodel.errors import InputError
 from bodymodel.skeleton import LINK_NAMES
-from estimation.keyframe_fit import BODY_POINTS, POINT_NAMES, landmark_targets
+from estimation.keyframe_fit import POINT_NAMES, landmark_targets, point_offsets
 
 if TYPE_CHECKING:
     from estimation.landmarks import Landmarks
@@ -132,17 +132,11 @@ def points_in_link_frame(body: Body, pos: np.ndarray, rot: np.ndarray, link: int
         link: the link solved; the others stay as they are, so its points move rigidly
             with it.
     """
-    g = body.geometry
-    lengths = {"head": g.head, "upper_arm": g.upper_arm, "forearm": g.forearm,
-               "thigh": g.thigh, "shank": g.shank}  # fmt: skip
-    out = []
-    for i in link_point_indices(link):
-        _, carrier, share = BODY_POINTS[POINT_NAMES[i]]
-        c = LINK_NAMES.index(carrier)
-        base = carrier.rsplit("_", 1)[0] if carrier.endswith(("_l", "_r")) else carrier
-        p = pos[:, c] + (share * lengths[base] if share else 0.0) * rot[:, c, :, 2]
-        out.append(np.einsum("fji,fj->fi", rot[:, link], p - pos[:, link]))
-    return np.stack(out, axis=1)
+    carriers, offsets = point_offsets(body)
+    idx = link_point_indices(link)
+    c = carriers[idx]
+    world = pos[:, c] + offsets[idx][None, :, None] * rot[:, c][..., 2]  # (F, n, 3)
+    return np.einsum("fji,fnj->fni", rot[:, link], world - pos[:, link, None])
 
 
 def saturated_errors(camera: Camera, world: np.ndarray, targets: LandmarkTargets,
