@@ -39,6 +39,7 @@ import json
 import os
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import cv2
@@ -140,50 +141,44 @@ def run_view(view: str, data: Path, auto: int, scale: float, max_px: float,
     t = {}
     lms = {}
     for name in names:
-        t0 = time.perf_counter()
         run = extract_landmarks(data / f"{name}.mp4")
         lms[name] = run.landmarks
         if name == view:  # the input view is cleaned as the commands clean it
             lms[name], t["side_swaps"] = landmarks_with_consistent_sides(run.landmarks)
         t[f"landmarks_{name}"] = run.seconds_per_frame if not run.cached else None
     lm = lms[view]
-    cam = cams[view]
-    if lm.image_size != cam.size:  # cam01/cam02 were saved 1080 wide, calibrated 1088
-        cam = Camera(lm.image_size[0], lm.image_size[1], cam.fx, cam.fy, cam.cx, cam.cy,
-                     cam.rotation, cam.position, cam.distortion)  # fmt: skip
+    # a calibration says its image size; the video's is the one the pixels are in
+    sized = {n: replace(c, width=lms[n].image_size[0], height=lms[n].image_size[1])
+             for n, c in cams.items()}  # fmt: skip
+    cam = sized[view]
     others = [n for n in names if n != view]
     ocams, opix, oconf = [], [], []
     for n in others:
-        c = cams[n]
-        if lms[n].image_size != c.size:
-            c = Camera(*lms[n].image_size, c.fx, c.fy, c.cx, c.cy, c.rotation, c.position,
-                       c.distortion)  # fmt: skip
-        ocams.append(Camera(c.width, c.height, c.fx, c.fy, c.cx, c.cy, c.rotation, c.position))
+        c = sized[n]
+        ocams.append(replace(c, distortion=()))  # the pixels below are undistorted
         opix.append(undistort_pixels(c, lms[n].landmarks[:, _J]))
         oconf.append(np.nan_to_num(lms[n].confidence[:, _J]))
     ref = triangulate(ocams, opix, oconf, max_px)
     # keyframes
     body = get_body()
-    pin = Camera(cam.width, cam.height, cam.fx, cam.fy, cam.cx, cam.cy, cam.rotation,
-                 cam.position, cam.distortion)  # fmt: skip
     keys = auto_keyframes(lm.landmarks, lm.confidence, lm.detected, auto)
     if keys[0] != 0 or keys[-1] != lm.n_frames - 1:
         raise SystemExit(f"{view}: the person is not found in the first or last frame")
     t0 = time.perf_counter()
-    fit = fit_keyframes(body, pin, undistort_pixels(pin, lm.landmarks[keys]),
+    fit = fit_keyframes(body, cam, undistort_pixels(cam, lm.landmarks[keys]),
                         lm.confidence[keys], lm.world[keys])  # fmt: skip
     t["keyframes_s_per_key"] = (time.perf_counter() - t0) / len(keys)
     # estimate
-    small = pin.scaled(scale)
+    small = cam.scaled(scale)
     settings = settings or EstimateSettings()
     with VideoReader(
-        data / f"{view}.mp4", scale=scale, camera=pin if pin.distortion else None
+        data / f"{view}.mp4", scale=scale, camera=cam if cam.distortion else None
     ) as v:
-        if v.source_size != pin.size:
-            raise SystemExit(f"{view}: video {v.source_size} and camera {pin.size} differ")
+        if v.source_size != cam.size:
+            raise SystemExit(f"{view}: video {v.source_size} and camera {cam.size} differ")
         frames = v.read()
         fps = v.fps
-    targets, masks = targets_and_masks(lm, pin, small, 0, lm.n_frames, settings.landmark_sigma)
+    targets, masks = targets_and_masks(lm, cam, small, 0, lm.n_frames, settings.landmark_sigma)
     t0 = time.perf_counter()
     est = estimate_motion(body, small, frames, keys, fit.qpos, fps, settings, landmarks=targets,
                           person_masks=masks)  # fmt: skip
@@ -192,7 +187,7 @@ def run_view(view: str, data: Path, auto: int, scale: float, max_px: float,
     ours = np.stack([pts(q) for q in est.qpos])[:, _P]
     spline = np.stack([pts(q) for q in est.spline_qpos])[:, _P]
     # the peer: the model's world landmarks (camera axes, hips at 0) turned to the world
-    peer = lm.world[:, _J] @ pin.rotation.T
+    peer = lm.world[:, _J] @ cam.rotation.T
     peer += (ref[:, _HIPS].mean(1) - peer[:, _HIPS].mean(1))[:, None]  # place it on the hips
     row = {"view": view, "keyframes": keys.tolist(), "frames_scored":
            int(np.isfinite(ref).all(-1).any(-1).sum()), "joints_scored": int(np.isfinite(ref).all(-1).sum()),
