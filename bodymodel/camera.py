@@ -499,6 +499,15 @@ class Camera:
         return cls.from_json(doc, str(p))
 
 
+def camera_attitude(camera: Camera) -> tuple[float, float, float]:
+    """``(height m, pitch deg, roll deg)`` of a camera in a z-up world: pitch is the
+    optical axis above the horizontal, roll the image's x axis above it."""
+    axis, right = camera.rotation[:, 2], camera.rotation[:, 0]
+    pitch = float(np.degrees(np.arcsin(np.clip(axis[2], -1, 1))))
+    roll = float(np.degrees(np.arcsin(np.clip(right[2], -1, 1))))
+    return float(camera.position[2]), pitch, roll
+
+
 def focal_from_fovy(fovy_deg: float, height: int) -> float:
     """Focal length (pixels) for a vertical field of view (deg) over ``height`` pixels."""
     if not (math.isfinite(fovy_deg) and 0 < fovy_deg < 180):

@@ -14,6 +14,8 @@ the floor are arbitrary and stay where they were.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 from scipy.spatial.transform import Rotation
 
@@ -93,15 +95,6 @@ def level_on_floor(camera: Camera, body: Body, qpos: np.ndarray) -> tuple[Camera
                        for x in q])  # fmt: skip
     lift = body.geometry.ankle_height - ankles[..., 2].min()
     q[:, 2] += lift
-    cam = Camera(camera.width, camera.height, camera.fx, camera.fy, camera.cx, camera.cy,
-                 r @ camera.rotation, r @ camera.position + [0.0, 0.0, lift], camera.distortion)  # fmt: skip
+    cam = replace(camera, rotation=r @ camera.rotation,
+                  position=r @ camera.position + [0.0, 0.0, lift])  # fmt: skip
     return cam, q
-
-
-def camera_attitude(camera: Camera) -> tuple[float, float, float]:
-    """``(height m, pitch deg, roll deg)`` of a camera in a z-up world: pitch is the
-    optical axis above the horizontal, roll the image's x axis above it."""
-    axis, right = camera.rotation[:, 2], camera.rotation[:, 0]
-    pitch = float(np.degrees(np.arcsin(np.clip(axis[2], -1, 1))))
-    roll = float(np.degrees(np.arcsin(np.clip(right[2], -1, 1))))
-    return float(camera.position[2]), pitch, roll

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import argparse
 
-import numpy as np
-
 from bodymodel.fileio import check_output_path
 from hitogata.cli import add_command
 
@@ -30,6 +28,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from bodymodel.calibration import pick_camera, read_calibration
+    from bodymodel.camera import camera_attitude
     from bodymodel.errors import InputError
     from hitogata.cli_util import refuse_overwrite
 
@@ -53,8 +52,7 @@ def run(args: argparse.Namespace) -> int:
                     + f" but the video {args.video} is {v.source_size[0]}x{v.source_size[1]}"
                 )
     cam.save(out)
-    axis = cam.rotation[:, 2]
-    pitch = np.degrees(np.arcsin(np.clip(axis[2], -1.0, 1.0)))
+    _, pitch, _ = camera_attitude(cam)
     dist = ", ".join(f"{d:.4g}" for d in cam.distortion) if cam.distortion else "none"
     print(f"wrote {out}: camera {chosen.name!r}, {cam.width}x{cam.height}, focal "
           f"{cam.fx:.1f}/{cam.fy:.1f} px, principal point ({cam.cx:.1f}, {cam.cy:.1f}), "

@@ -54,12 +54,12 @@ def run(args: argparse.Namespace) -> int:
     from bodymodel.anthropometry import BodyParams
     from bodymodel.body import get_body
     from bodymodel.calibration import undistort_pixels
-    from bodymodel.camera import Camera
+    from bodymodel.camera import Camera, camera_attitude
     from bodymodel.errors import InputError
     from bodymodel.fileio import check_output_path
     from bodymodel.poses import PoseSet, save_poses
     from estimation.auto_keyframes import auto_keyframes, every_keyframes, listed_keyframes
-    from estimation.camera_guess import camera_attitude, guess_camera, level_on_floor
+    from estimation.camera_guess import guess_camera, level_on_floor
     from estimation.keyframe_fit import fit_keyframes
     from estimation.landmarks import load_landmarks
     from estimation.sides import landmarks_with_consistent_sides

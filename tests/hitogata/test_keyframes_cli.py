@@ -10,9 +10,8 @@ import pytest
 
 from bodymodel.body import get_body
 from bodymodel.calibration import pick_camera, read_calibration
-from bodymodel.camera import Camera
+from bodymodel.camera import Camera, camera_attitude
 from bodymodel.poses import load_poses
-from estimation.camera_guess import camera_attitude
 from estimation.keyframe_fit import POINT_NAMES, _Points
 from hitogata.cli import main
 
