@@ -335,13 +335,15 @@ def extract_landmarks(
             beyond the people found.
     """
     from estimation.people import parse_person, track_person
-    from estimation.pose_model import BlazePose
+    from estimation.pose_model import BlazePose, model_fingerprint
 
     t0 = time.perf_counter()
     person = parse_person(person)
     sig = VideoSignature.of(video)
-    model = model if model is not None else BlazePose()
-    cached_path = cache_dir() / f"{cache_key(sig, model.name, model.fingerprint, person)}.npz"
+    # the default model is loaded only when the cache has nothing
+    name, fingerprint = (model.name, model.fingerprint) if model is not None else (
+        BlazePose.name, model_fingerprint())  # fmt: skip
+    cached_path = cache_dir() / f"{cache_key(sig, name, fingerprint, person)}.npz"
     if use_cache and cached_path.is_file():
         try:
             lm = load_landmarks(cached_path)
@@ -350,6 +352,7 @@ def extract_landmarks(
         else:
             if lm.video == sig:
                 return LandmarkRun(lm, True, 0.0, time.perf_counter() - t0, None, None)
+    model = model if model is not None else BlazePose()
     t1 = time.perf_counter()
     with RGBReader(video, window=1) as reader:
         size = reader.source_size

@@ -410,6 +410,25 @@ def _hash_files(paths: list[Path]) -> str:
     return h.hexdigest()
 
 
+def model_files(model_dir: str | os.PathLike | None = None) -> list[Path]:
+    """The detector's and the landmark model's files (checked to exist).
+
+    Raises:
+        HitogataError: when one is missing.
+    """
+    folder = Path(model_dir) if model_dir is not None else MODEL_DIR
+    paths = [folder / DETECTOR_FILE, folder / LANDMARK_FILE]
+    for p in paths:
+        if not p.is_file():
+            raise HitogataError(f"pose model file {p} is missing; reinstall hitogata")
+    return paths
+
+
+def model_fingerprint(model_dir: str | os.PathLike | None = None) -> str:
+    """:attr:`BlazePose.fingerprint` without loading the model (for caches)."""
+    return _hash_files(model_files(model_dir))
+
+
 class BlazePose:
     """MediaPipe's BlazePose (full) on LiteRT: a :class:`PoseModel`.
 
@@ -428,10 +447,7 @@ class BlazePose:
         self, model_dir: str | os.PathLike | None = None, num_threads: int | None = None
     ) -> None:
         folder = Path(model_dir) if model_dir is not None else MODEL_DIR
-        paths = [folder / DETECTOR_FILE, folder / LANDMARK_FILE]
-        for p in paths:
-            if not p.is_file():
-                raise HitogataError(f"pose model file {p} is missing; reinstall hitogata")
+        paths = model_files(folder)
         try:
             from ai_edge_litert.interpreter import Interpreter
         except ImportError:
