@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from estimation.sides import GROUPS, consistent_sides
+from estimation.sides import BODY_PAIRS, GROUPS, consistent_sides, heading_states
 
 
 def _walker(n: int = 40) -> np.ndarray:
@@ -47,3 +47,43 @@ def test_a_clean_track_is_left_alone_and_gaps_do_not_matter() -> None:
     fixed, _, swapped = consistent_sides(truth)
     assert not any(s.any() for s in swapped.values())
     np.testing.assert_array_equal(np.isnan(fixed), np.isnan(truth))
+
+
+def _turner(n: int, degrees_per_frame: float) -> np.ndarray:
+    """(n, 33, 3) 3D landmarks (camera axes, y down) of a person turning about the
+    vertical at a steady rate: every left landmark 0.15 m to the person's left."""
+    yaw = np.radians(degrees_per_frame) * np.arange(n)
+    left = np.stack([np.cos(yaw), np.zeros(n), np.sin(yaw)], 1)
+    w = np.full((n, 33, 3), np.nan)
+    for a, b in BODY_PAIRS:
+        height = np.array([0.0, -0.5 if a < 23 else 0.0, 0.0])
+        w[:, a] = height + 0.15 * left
+        w[:, b] = height - 0.15 * left
+    return w
+
+
+def test_a_front_back_mistake_is_undone_by_the_turn_of_the_3d_landmarks() -> None:
+    """A pose model that names every landmark with the other side's name for frames
+    20-39 (2D and 3D alike): the 2D landmarks overlap (side-on, no jump) but the 3D
+    facing flips by 180 degrees; the whole-body pass swaps exactly those frames back."""
+    truth3 = _turner(60, 2.0)
+    seen3 = truth3.copy()
+    idx = [i for p in BODY_PAIRS for i in p]
+    flip = [i for a, b in BODY_PAIRS for i in (b, a)]
+    bad = np.zeros(60, bool)
+    bad[20:40] = True
+    seen3[np.ix_(bad, idx)] = truth3[np.ix_(bad, flip)]
+    lm2 = np.zeros((60, 33, 2))  # a side view: left and right at the same pixels
+    fixed, (world,), swapped = consistent_sides(lm2, seen3, world=seen3)
+    assert np.array_equal(swapped["body"], bad)
+    np.testing.assert_allclose(world, truth3)
+    # without the 3D landmarks, nothing in 2D tells
+    _, _, swapped2 = consistent_sides(lm2, seen3)
+    assert "body" not in swapped2 and not swapped2["arms"].any()
+
+
+def test_a_real_turn_is_not_a_swap() -> None:
+    """Two whole turns at 12 degrees a frame (a 720-degree spin in two seconds at 30
+    fps): the facing turns smoothly, so nothing is swapped."""
+    w = _turner(60, 12.0)
+    assert not heading_states(w, 0.05).any()
