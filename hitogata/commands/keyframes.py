@@ -75,7 +75,8 @@ def run(args: argparse.Namespace) -> int:
     lm.check_video(args.video)
     lm, swaps = landmarks_with_consistent_sides(lm)
     if swaps:
-        print(f"note: left and right swapped back in {swaps} (frame, pass) pairs (the whole body or a limb group)")
+        print(f"note: left and right swapped back in {swaps} (frame, pass) pairs "
+              "(the whole body or a limb group)")
     w, h = lm.image_size
     if args.camera:
         camera = Camera.load(args.camera)

@@ -74,7 +74,7 @@ def test_a_front_back_mistake_is_undone_by_the_turn_of_the_3d_landmarks() -> Non
     bad[20:40] = True
     seen3[np.ix_(bad, idx)] = truth3[np.ix_(bad, flip)]
     lm2 = np.zeros((60, 33, 2))  # a side view: left and right at the same pixels
-    fixed, (world,), swapped = consistent_sides(lm2, seen3, world=seen3)
+    _, (world,), swapped = consistent_sides(lm2, seen3, world=seen3)
     assert np.array_equal(swapped["body"], bad)
     np.testing.assert_allclose(world, truth3)
     # without the 3D landmarks, nothing in 2D tells
