@@ -12,6 +12,11 @@ motion with the landmark term at several weights (0: without landmarks):
 - ``swaps``: the share of frames whose left and right landmarks are exchanged (the pose
   model's typical failure on a side view).
 
+With ``--world-m M`` the rows also get MediaPipe-like metric 3D landmarks (the true body
+points in the camera's axes, centred on the hips, with Gaussian noise of M metres per
+axis) and the direction term runs at each of ``--direction-weights`` (columns
+``w=W d=D``).
+
 Confidence is 0.9 everywhere. The refinement runs without the self-check, so the figures
 are the term's own; the patent's terms (luminance, silhouette, torque) stay as they are.
 Per row: mean hinge error (deg) and joint position error (mm) of the spline and of each
@@ -20,6 +25,8 @@ walk,run``) and reported on the others.
 
     python benchmarks/landmark_term.py --motions walk,run --weights 0,0.3,1,3
     python benchmarks/landmark_term.py --motions mixamo,punch --weights 0,1 --json out.json
+    python benchmarks/landmark_term.py --motions walk --weights 0.3 --world-m 0.05 \
+        --direction-weights 0,0.3,1 --conditions 3:0:0
 """
 
 from __future__ import annotations
@@ -42,7 +49,7 @@ sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 from estimation.evaluate import evaluate_qpos  # noqa: E402
 from estimation.landmark_term import LandmarkTargets  # noqa: E402
 from estimation.optimizer import EstimateSettings, estimate_motion  # noqa: E402
-from estimation.synth import synthetic_landmarks  # noqa: E402
+from estimation.synth import synthetic_landmarks, synthetic_world_landmarks  # noqa: E402
 
 CONDITIONS = ((1.0, 0.0, 0.0), (3.0, 0.0, 0.0), (6.0, 0.0, 0.0), (3.0, 0.1, 0.0),
               (3.0, 0.0, 0.05))  # fmt: skip
@@ -59,18 +66,32 @@ def _estimation_benchmark():
     return mod
 
 
+def columns(weights: list[float], dweights: list[float]) -> list[tuple[str, float, float]]:
+    """(name, landmark weight, direction weight) of each column."""
+    out = []
+    for w in weights:
+        for d in dweights if w > 0 else [0.0]:
+            out.append((f"w{w:g}" + (f" d{d:g}" if len(dweights) > 1 or d else ""), w, d))
+    return out
+
+
 def run_row(spec: str, every: int, noise: float, cond: tuple[float, float, float],
-            weights: list[float], seed: int) -> dict:  # fmt: skip
+            weights: list[float], seed: int, world_m: float | None = None,
+            dweights: tuple[float, ...] = (0.0,)) -> dict:  # fmt: skip
     c = _estimation_benchmark().synthetic_case(spec, every, noise, seed)
     body, cam, poses, res = c.body, c.camera, c.poses, c.synth
     frames, fps = c.frames, c.fps
     truth = np.asarray(c.motion.qpos)
     lm, conf = synthetic_landmarks(cam, body, truth, *cond, seed=seed + 11)
+    world = None
+    if world_m is not None:
+        world = synthetic_world_landmarks(cam, body, truth, world_m, seed=seed + 13)
     row = {"motion": spec, "every": every, "noise_deg": noise, "px": cond[0],
-           "outliers": cond[1], "swaps": cond[2]}  # fmt: skip
-    for w in weights:
-        s = EstimateSettings(self_check=False, landmark_weight=w)
-        lt = LandmarkTargets.from_landmarks(lm, conf, s.landmark_sigma) if w > 0 else None
+           "outliers": cond[1], "swaps": cond[2], "world_m": world_m}  # fmt: skip
+    for name, w, d in columns(weights, list(dweights)):
+        s = EstimateSettings(self_check=False, landmark_weight=w, landmark_direction_weight=d)
+        lt = (LandmarkTargets.from_landmarks(lm, conf, s.landmark_sigma, world=world)
+              if w > 0 else None)  # fmt: skip
         t0 = time.perf_counter()
         est = estimate_motion(body, cam, frames, poses.frames, poses.qpos, fps, s, landmarks=lt)
         sec = time.perf_counter() - t0
@@ -78,26 +99,25 @@ def run_row(spec: str, every: int, noise: float, cond: tuple[float, float, float
         if "spline" not in row:
             sp = evaluate_qpos(est.spline_qpos, truth, poses.frames, res.visibility, body)
             row["spline"] = {"hinge_deg": sp.hinge_deg, "mpjpe_mm": sp.mpjpe_mm}
-        row[f"w{w:g}"] = {"hinge_deg": m.hinge_deg, "mpjpe_mm": m.mpjpe_mm,
-                          "s_per_frame": sec / len(truth)}  # fmt: skip
+        row[name] = {"hinge_deg": m.hinge_deg, "mpjpe_mm": m.mpjpe_mm,
+                     "s_per_frame": sec / len(truth)}  # fmt: skip
     return row
 
 
-def table(rows: list[dict], weights: list[float]) -> str:
+def table(rows: list[dict], cols: list[tuple[str, float, float]]) -> str:
     head = ["motion", "px", "outliers", "swaps", "spline deg / mm",
-            *[f"w={w:g} deg / mm" for w in weights]]  # fmt: skip
+            *[f"{c[0]} deg / mm" for c in cols]]  # fmt: skip
     out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:
         cells = [r["motion"], f"{r['px']:g}", f"{r['outliers']:g}", f"{r['swaps']:g}",
                  f"{r['spline']['hinge_deg']:.2f} / {r['spline']['mpjpe_mm']:.0f}"]  # fmt: skip
-        cells += [f"{r[f'w{w:g}']['hinge_deg']:.2f} / {r[f'w{w:g}']['mpjpe_mm']:.0f}"
-                  for w in weights]  # fmt: skip
+        cells += [f"{r[c]['hinge_deg']:.2f} / {r[c]['mpjpe_mm']:.0f}" for c, _, _ in cols]
         out.append("| " + " | ".join(cells) + " |")
     out.append("")
-    for w in weights:
-        rat = [r[f"w{w:g}"]["hinge_deg"] / r["spline"]["hinge_deg"] for r in rows]
-        mm = [r[f"w{w:g}"]["mpjpe_mm"] / r["spline"]["mpjpe_mm"] for r in rows]
-        out.append(f"w={w:g}: hinge ratio to the spline mean {np.mean(rat):.3f} (worst "
+    for c, _, _ in cols:
+        rat = [r[c]["hinge_deg"] / r["spline"]["hinge_deg"] for r in rows]
+        mm = [r[c]["mpjpe_mm"] / r["spline"]["mpjpe_mm"] for r in rows]
+        out.append(f"{c}: hinge ratio to the spline mean {np.mean(rat):.3f} (worst "
                    f"{np.max(rat):.3f}), joint position ratio mean {np.mean(mm):.3f}")  # fmt: skip
     return "\n".join(out)
 
@@ -112,22 +132,28 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--conditions", help="px:outliers:swaps,... (default five rows)")
     ap.add_argument("--json", help="write the rows here")
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--world-m", type=float, help="also 3D landmarks, with this noise (m)")
+    ap.add_argument("--direction-weights", default="0",
+                    help="direction term weights (with --world-m; default 0)")  # fmt: skip
     args = ap.parse_args(argv)
     weights = [float(w) for w in args.weights.split(",")]
+    dweights = tuple(float(d) for d in args.direction_weights.split(","))
+    cols = columns(weights, list(dweights))
     conds = (CONDITIONS if not args.conditions else
              [tuple(float(v) for v in c.split(":")) for c in args.conditions.split(",")])  # fmt: skip
     rows = []
     for spec in args.motions.split(","):
         for cond in conds:
-            rows.append(run_row(spec, args.every, args.noise, cond, weights, args.seed))
+            rows.append(run_row(spec, args.every, args.noise, cond, weights, args.seed,
+                                args.world_m, dweights))  # fmt: skip
             r = rows[-1]
             print(f"{spec} px {cond[0]:g} outliers {cond[1]:g} swaps {cond[2]:g}: spline "
                   f"{r['spline']['hinge_deg']:.2f} " + " ".join(
-                      f"w{w:g} {r[f'w{w:g}']['hinge_deg']:.2f}" for w in weights),
+                      f"{c} {r[c]['hinge_deg']:.2f}" for c, _, _ in cols),
                   file=sys.stderr, flush=True)  # fmt: skip
             if args.json:
                 Path(args.json).write_text(json.dumps({"weights": weights, "rows": rows}, indent=1))
-    print(table(rows, weights))
+    print(table(rows, cols))
     return 0
 
 

@@ -12,7 +12,10 @@ a time, the way a user would run it:
 **The reference** is triangulated from the *other* views' 2D landmarks (undistorted,
 confidence above 0.5, linear triangulation): with two views left there is no third to
 outvote a wrong one, so a point is kept only where it reprojects within ``--max-px`` of
-both views' landmarks and the two rays meet at an angle of at least 5 degrees.
+both views' landmarks and the two rays meet at an angle of at least 5 degrees. Every
+view's landmarks get the left/right fix of :mod:`estimation.sides` first (in cam02 the
+pose model names the whole body wrongly for 36 frames; uncorrected, those frames
+spoil the reference of the other two views).
 
 **Scored**, on the 12 joints (shoulders, elbows, wrists, hips, knees, ankles) and the
 frames with a reference:
@@ -52,7 +55,7 @@ sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 from bodymodel.body import get_body  # noqa: E402
 from bodymodel.calibration import read_calibration, undistort_pixels  # noqa: E402
 from bodymodel.camera import Camera  # noqa: E402
-from estimation.auto_keyframes import auto_keyframes  # noqa: E402
+from estimation.auto_keyframes import auto_keyframes, every_keyframes  # noqa: E402
 from estimation.keyframe_fit import POINT_NAMES, _Points, fit_keyframes  # noqa: E402
 from estimation.landmark_term import targets_and_masks  # noqa: E402
 from estimation.landmarks import extract_landmarks  # noqa: E402
@@ -134,17 +137,20 @@ def scores(pred: np.ndarray, ref: np.ndarray) -> dict[str, float]:
             "pa_mpjpe_mm": float(np.nanmean(procrustes_error(pred, ref)) * 1e3)}  # fmt: skip
 
 
-def run_view(view: str, data: Path, auto: int, scale: float, max_px: float,
-             settings: EstimateSettings | None = None) -> dict:  # fmt: skip
+def run_view(view: str, data: Path, auto: int | str, scale: float, max_px: float,
+             settings: EstimateSettings | None = None, save: Path | None = None) -> dict:  # fmt: skip
     cams = {c.name: c.camera for c in read_calibration(data / "Calib.toml")}
     names = sorted(cams)
     t = {}
     lms = {}
     for name in names:
         run = extract_landmarks(data / f"{name}.mp4")
-        lms[name] = run.landmarks
-        if name == view:  # the input view is cleaned as the commands clean it
-            lms[name], t["side_swaps"] = landmarks_with_consistent_sides(run.landmarks)
+        # every view is cleaned as the commands clean their input: a view whose pose
+        # model swaps left and right would otherwise spoil the reference
+        lms[name], swaps = landmarks_with_consistent_sides(run.landmarks)
+        t[f"side_swaps_{name}"] = swaps
+        if name == view:
+            raw_world = run.landmarks.world
         t[f"landmarks_{name}"] = run.seconds_per_frame if not run.cached else None
     lm = lms[view]
     # a calibration says its image size; the video's is the one the pixels are in
@@ -161,7 +167,10 @@ def run_view(view: str, data: Path, auto: int, scale: float, max_px: float,
     ref = triangulate(ocams, opix, oconf, max_px)
     # keyframes
     body = get_body()
-    keys = auto_keyframes(lm.landmarks, lm.confidence, lm.detected, auto)
+    if isinstance(auto, str):  # "every:K"
+        keys = every_keyframes(lm.detected, int(auto.split(":")[1]))
+    else:
+        keys = auto_keyframes(lm.landmarks, lm.confidence, lm.detected, auto)
     if keys[0] != 0 or keys[-1] != lm.n_frames - 1:
         raise SystemExit(f"{view}: the person is not found in the first or last frame")
     t0 = time.perf_counter()
@@ -186,20 +195,31 @@ def run_view(view: str, data: Path, auto: int, scale: float, max_px: float,
     pts = _Points(body)
     ours = np.stack([pts(q) for q in est.qpos])[:, _P]
     spline = np.stack([pts(q) for q in est.spline_qpos])[:, _P]
-    # the peer: the model's world landmarks (camera axes, hips at 0) turned to the world
-    peer = lm.world[:, _J] @ cam.rotation.T
-    peer += (ref[:, _HIPS].mean(1) - peer[:, _HIPS].mean(1))[:, None]  # place it on the hips
+    # the peer: the model's world landmarks (camera axes, hips at 0) turned to the world,
+    # as the model gave them and with the left/right fix the estimate's input had
+    def placed(world: np.ndarray) -> np.ndarray:
+        p = world[:, _J] @ cam.rotation.T
+        return p + (ref[:, _HIPS].mean(1) - p[:, _HIPS].mean(1))[:, None]  # on the hips
+
+    peer, peer_fixed = placed(raw_world), placed(lm.world)
     row = {"view": view, "keyframes": keys.tolist(), "frames_scored":
            int(np.isfinite(ref).all(-1).any(-1).sum()), "joints_scored": int(np.isfinite(ref).all(-1).sum()),
-           "peer": scores(peer, ref), "spline": scores(spline, ref), "estimate": scores(ours, ref),
+           "peer": scores(peer, ref), "peer_sides_fixed": scores(peer_fixed, ref),
+           "spline": scores(spline, ref), "estimate": scores(ours, ref),
            "keyframe_reprojection_px": float(np.median(fit.reprojection_px)),
            "self_check": est.self_check.summary() if est.self_check else None, "seconds": t}  # fmt: skip
-    row["peer"]["mpjpe_mm"] = None  # hip-centred: only relative figures mean anything
+    for k in ("peer", "peer_sides_fixed"):  # hip-centred: only relative figures mean anything
+        row[k]["mpjpe_mm"] = None
     unseen = {}
     for n, c, x in zip(others, ocams, opix):
         uv, _ = c.project(ours)
         unseen[n] = float(np.nanmedian(np.linalg.norm(uv - x, axis=-1)))
     row["unseen_reprojection_px"] = unseen
+    if save is not None:  # the joints of each, to look at frame by frame
+        save.mkdir(parents=True, exist_ok=True)
+        np.savez_compressed(save / f"{view}.npz", reference=ref, peer=peer, spline=spline,
+                            estimate=ours, qpos=est.qpos, spline_qpos=est.spline_qpos,
+                            keyframes=keys, joints=np.array(JOINTS))  # fmt: skip
     return row
 
 
@@ -209,11 +229,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--data", default=str(DATA), help="folder with Calib.toml and camNN.mp4")
     ap.add_argument("--views", default="cam01,cam02,cam03")
     ap.add_argument("--auto", type=int, default=8, help="automatic keyframes (default 8)")
+    ap.add_argument("--every", type=int, help="keyframes every K frames instead of --auto "
+                    "(1: the keyframe fit at every frame, no estimate between)")  # fmt: skip
     ap.add_argument("--scale", type=float, default=0.25, help="estimation scale (default 0.25)")
     ap.add_argument("--max-px", type=float, default=30.0,
                     help="reference points must reproject within this in both views (px)")  # fmt: skip
     ap.add_argument("--settings", default="{}", help="JSON of EstimateSettings fields")
     ap.add_argument("--json", help="write the rows here")
+    ap.add_argument("--save", help="write each view's joints (reference, peer, spline, "
+                    "estimate; m, world) to DIR/VIEW.npz")  # fmt: skip
     args = ap.parse_args(argv)
     settings = EstimateSettings(**json.loads(args.settings))
     data = Path(args.data)
@@ -222,9 +246,12 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     rows = []
     for view in args.views.split(","):
-        rows.append(run_view(view, data, args.auto, args.scale, args.max_px, settings))
+        keys = f"every:{args.every}" if args.every else args.auto
+        rows.append(run_view(view, data, keys, args.scale, args.max_px, settings,
+                             Path(args.save) if args.save else None))  # fmt: skip
         r = rows[-1]
-        print(f"{view}: PA-MPJPE peer {r['peer']['pa_mpjpe_mm']:.0f} spline "
+        print(f"{view}: PA-MPJPE peer {r['peer']['pa_mpjpe_mm']:.0f} (sides fixed "
+              f"{r['peer_sides_fixed']['pa_mpjpe_mm']:.0f}) spline "
               f"{r['spline']['pa_mpjpe_mm']:.0f} estimate {r['estimate']['pa_mpjpe_mm']:.0f} mm",
               file=sys.stderr, flush=True)  # fmt: skip
         if args.json:
@@ -232,7 +259,7 @@ def main(argv: list[str] | None = None) -> int:
     head = "| view | what | MPJPE mm | root-aligned mm | PA-MPJPE mm |"
     print(head + "\n|---|---|---|---|---|")
     for r in rows:
-        for what in ("peer", "spline", "estimate"):
+        for what in ("peer", "peer_sides_fixed", "spline", "estimate"):
             s = r[what]
             mp = "-" if s["mpjpe_mm"] is None else f"{s['mpjpe_mm']:.0f}"
             print(

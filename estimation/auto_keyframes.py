@@ -9,11 +9,23 @@ around it (the Ramer-Douglas-Peucker idea, in the space of poses). The pose of a
 is its landmarks relative to the hips' midpoint and divided by the trunk's length, so a
 person walking across the image or towards the camera does not count as motion; only
 confident landmarks count.
+
+Two guards keep the choice on the motion and off the pose model's slips:
+
+- the poses are smoothed by a running median over ``smooth`` frames (5) first, so a
+  frame whose landmarks jump for one frame (a swap, a limb lost) is not an extreme;
+- a new keyframe keeps at least ``min_gap`` (0.5) of the mean spacing ``span / (n - 1)``
+  from the keyframes around it, so the keyframes do not bunch where the model is
+  unsure and leave the rest of the clip to the spline.
+
+(On the Pose2Sim recording's cam02 the choice without them was frames 0, 37, 39, 51, 78,
+79, 80 and 99: three keyframes at a swap, 27- and 37-frame gaps in fast motion.)
 """
 
 from __future__ import annotations
 
 import itertools
+import warnings
 
 import numpy as np
 
@@ -42,8 +54,21 @@ def pose_features(landmarks: np.ndarray, confidence: np.ndarray, min_confidence:
     return rel.reshape(len(lm), -1)
 
 
+def running_median(x: np.ndarray, window: int) -> np.ndarray:
+    """(F, D) the median of each column over ``window`` frames centred on each frame
+    (fewer at the ends), NaN ignored (NaN where the whole window is)."""
+    if window <= 1 or len(x) < 2:
+        return x.copy()
+    h = window // 2
+    pad = np.pad(x, ((h, h), (0, 0)), constant_values=np.nan)
+    win = np.lib.stride_tricks.sliding_window_view(pad, 2 * h + 1, axis=0)  # (F, D, w)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # an all-NaN window
+        return np.nanmedian(win, axis=-1)
+
+
 def auto_keyframes(landmarks: np.ndarray, confidence: np.ndarray, detected: np.ndarray,
-                   n: int) -> np.ndarray:  # fmt: skip
+                   n: int, smooth: int = 5, min_gap: float = 0.5) -> np.ndarray:  # fmt: skip
     """``n`` characteristic frames: the first and the last detected one and the extremes.
 
     Args:
@@ -51,6 +76,10 @@ def auto_keyframes(landmarks: np.ndarray, confidence: np.ndarray, detected: np.n
         confidence: (F, 33).
         detected: (F,) bool, frames with the person.
         n: how many keyframes (at least 2).
+        smooth: frames of the running median of the poses (1: none).
+        min_gap: the least distance of a new keyframe from its neighbours, as a share of
+            the mean spacing (0: none); where no frame is that far from the keyframes,
+            the guard is dropped so that ``n`` keyframes come back.
 
     Returns:
         (n,) increasing frame numbers, all detected.
@@ -63,25 +92,38 @@ def auto_keyframes(landmarks: np.ndarray, confidence: np.ndarray, detected: np.n
         raise InputError(f"--auto needs at least 2 keyframes, got {n}")
     if len(ok) < n:
         raise InputError(f"the person is found in {len(ok)} frames, fewer than {n} keyframes")
-    feat = pose_features(landmarks, confidence)[ok]
+    feat = running_median(pose_features(landmarks, confidence)[ok], smooth)
+    gap = min_gap * (ok[-1] - ok[0]) / max(n - 1, 1)
     chosen = [0, len(ok) - 1]
     while len(chosen) < n:
         chosen.sort()
-        best, best_err = -1, -1.0
-        for a, b in itertools.pairwise(chosen):
-            if b - a < 2:
-                continue
-            t = (ok[a + 1 : b] - ok[a]) / (ok[b] - ok[a])
-            line = feat[a] + t[:, None] * (feat[b] - feat[a])
-            d = feat[a + 1 : b] - line
-            err = np.sqrt(np.nanmean(d**2, axis=1)) if d.size else np.zeros(0)
-            err = np.nan_to_num(err, nan=0.0)
-            if len(err) and err.max() > best_err:
-                best, best_err = a + 1 + int(np.argmax(err)), float(err.max())
+        best = _furthest(feat, ok, chosen, gap)
+        if best < 0:
+            best = _furthest(feat, ok, chosen, 0.0)
         if best < 0:
             break  # every frame already a keyframe
         chosen.append(best)
     return ok[np.sort(chosen)]
+
+
+def _furthest(feat: np.ndarray, ok: np.ndarray, chosen: list[int], gap: float) -> int:
+    """The index (into ``ok``) of the frame furthest from the lines between the chosen
+    keyframes, at least ``gap`` frames from both of its neighbours; -1 if none."""
+    best, best_err = -1, -1.0
+    for a, b in itertools.pairwise(chosen):
+        if b - a < 2:
+            continue
+        frames = ok[a + 1 : b]
+        t = (frames - ok[a]) / (ok[b] - ok[a])
+        line = feat[a] + t[:, None] * (feat[b] - feat[a])
+        d = feat[a + 1 : b] - line
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # a frame with no landmark
+            err = np.nan_to_num(np.sqrt(np.nanmean(d**2, axis=1)), nan=0.0)
+        err[(frames - ok[a] < gap) | (ok[b] - frames < gap)] = -1.0
+        if len(err) and err.max() > max(best_err, -0.5):
+            best, best_err = a + 1 + int(np.argmax(err)), float(err.max())
+    return best
 
 
 def every_keyframes(detected: np.ndarray, every: int) -> np.ndarray:

@@ -15,6 +15,16 @@ compared with their landmarks:
   visibility: an occluded joint counts less), zero in frames without the person;
 - the term's sum is ``landmark_weight`` times the mean squared saturated error over
   frames and points, comparable with the luminance term, which is 1 at the start.
+
+One camera sees no depth: a limb can swing towards the camera or away from it and keep
+its 2D landmarks. When the pose model gives metric 3D landmarks (MediaPipe's world
+landmarks, in the camera's axes), the **direction term** pulls the direction of each
+bone the link carries (:data:`LINK_BONES`: a limb its own bone, the torso the shoulder
+line, the pelvis the hip line and the two flanks) towards the model's, as the keyframe
+fit does (:mod:`estimation.keyframe_fit`): the unit-vector difference in units of
+``landmark_direction_sigma`` (0.2 is about 11 degrees), saturated at ``landmark_cap``
+units like the points, weighted by the square root of the least confidence of its two
+ends; its sum is ``landmark_direction_weight`` times the mean squared saturated error.
 """
 
 from __future__ import annotations
@@ -30,7 +40,7 @@ from bodymodel.calibration import undistort_maps, undistort_pixels
 from bodymodel.camera import Camera
 from bodymodel.errors import InputError
 from bodymodel.skeleton import LINK_NAMES
-from estimation.keyframe_fit import POINT_NAMES, landmark_targets, point_offsets
+from estimation.keyframe_fit import BONES, POINT_NAMES, landmark_targets, point_offsets
 
 if TYPE_CHECKING:
     from estimation.landmarks import Landmarks
@@ -50,6 +60,22 @@ LINK_POINTS: dict[str, tuple[str, ...]] = {
 }
 """The body points (:data:`~estimation.keyframe_fit.POINT_NAMES`) each link's solve fits."""
 
+LINK_BONES: dict[str, tuple[tuple[str, str], ...]] = {
+    "pelvis": (("hip_r", "hip_l"), ("hip_l", "shoulder_l"), ("hip_r", "shoulder_r")),
+    "torso": (("shoulder_r", "shoulder_l"),),
+    "head": (),
+    "upper_arm_l": (("shoulder_l", "elbow_l"),),
+    "forearm_l": (("elbow_l", "wrist_l"),),
+    "upper_arm_r": (("shoulder_r", "elbow_r"),),
+    "forearm_r": (("elbow_r", "wrist_r"),),
+    "thigh_l": (("hip_l", "knee_l"),),
+    "shank_l": (("knee_l", "ankle_l"),),
+    "thigh_r": (("hip_r", "knee_r"),),
+    "shank_r": (("knee_r", "ankle_r"),),
+}
+"""The bones (:data:`~estimation.keyframe_fit.BONES`, from one body point to another)
+whose 3D direction each link's solve fits; both ends move rigidly with the link."""
+
 
 @dataclass(frozen=True)
 class LandmarkTargets:
@@ -60,29 +86,62 @@ class LandmarkTargets:
             where missing).
         weight: (F, 13) the square root of their confidence, 0 where missing.
         sigma_px: one unit of error (pixels).
+        directions: (F, B, 3) unit directions of ``BONES`` in the camera's axes from the
+            model's 3D landmarks (0 where missing), or None without them.
+        direction_weight: (F, B) the square root of the least confidence of each
+            bone's ends, 0 where missing (None without 3D landmarks).
     """
 
     pixels: np.ndarray
     weight: np.ndarray
     sigma_px: float
+    directions: np.ndarray | None = None
+    direction_weight: np.ndarray | None = None
 
     @classmethod
     def from_landmarks(cls, landmarks: np.ndarray, confidence: np.ndarray, sigma: float,
-                       min_confidence: float = 0.3) -> LandmarkTargets:  # fmt: skip
+                       min_confidence: float = 0.3, world: np.ndarray | None = None
+                       ) -> LandmarkTargets:  # fmt: skip
         """From (F, 33, 2) landmark pixels and (F, 33) confidences (NaN where missing).
 
         ``sigma`` is a share of the person's median height in the image (the spread of
         the body points' rows); landmarks below ``min_confidence`` get no weight.
+        ``world``: (F, 33, 3) the model's 3D landmarks (m, camera axes) or None.
         """
         px, conf = landmark_targets(landmarks, confidence)
         conf = np.where(conf >= min_confidence, conf, 0.0)
+        dirs = dir_w = None
+        if world is not None:
+            dirs, dir_w = bone_directions(world, conf)
         spread = np.nanmax(px[..., 1], axis=1) - np.nanmin(px[..., 1], axis=1)
         spread = spread[np.isfinite(spread) & (spread > 0)]
         if not len(spread):
             raise InputError("the landmarks have no frame with the person in view")
         if not sigma > 0:
             raise InputError(f"landmark_sigma must be > 0, got {sigma}")
-        return cls(px, np.sqrt(conf), float(sigma * np.median(spread)))
+        return cls(px, np.sqrt(conf), float(sigma * np.median(spread)), dirs, dir_w)
+
+
+def bone_directions(world: np.ndarray, conf: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Unit directions of ``BONES`` from 3D landmarks and their weights.
+
+    Args:
+        world: (F, 33, 3) the model's 3D landmarks (m, camera axes; NaN where missing).
+        conf: (F, 13) the body points' confidences (0: not used).
+
+    Returns:
+        ``(directions, weight)``: (F, B, 3) unit vectors (0 where missing) and (F, B)
+        the square root of the least confidence of each bone's two ends.
+    """
+    pts, _ = landmark_targets(world, np.ones(world.shape[:-1]))
+    a = np.array([POINT_NAMES.index(i) for i, _ in BONES])
+    b = np.array([POINT_NAMES.index(j) for _, j in BONES])
+    vec = pts[:, b] - pts[:, a]
+    norm = np.linalg.norm(vec, axis=-1, keepdims=True)
+    ok = np.isfinite(vec).all(-1) & (norm[..., 0] > 1e-6)
+    dirs = np.where(ok[..., None], vec / np.where(ok[..., None], norm, 1.0), 0.0)
+    weight = np.where(ok, np.sqrt(np.minimum(conf[:, a], conf[:, b])), 0.0)
+    return dirs, weight
 
 
 def targets_and_masks(lm: Landmarks, source_camera: Camera, camera: Camera, start: int,
@@ -106,7 +165,7 @@ def targets_and_masks(lm: Landmarks, source_camera: Camera, camera: Camera, star
     px = undistort_pixels(source_camera, lm.landmarks[sl])
     sx, sy = camera.width / source_camera.width, camera.height / source_camera.height
     px = (px + 0.5) * np.array([sx, sy]) - 0.5  # cv2.resize's pixel centres
-    targets = LandmarkTargets.from_landmarks(px, lm.confidence[sl], sigma)
+    targets = LandmarkTargets.from_landmarks(px, lm.confidence[sl], sigma, world=lm.world[sl])
     masks = np.stack([cv2.resize(m, camera.size, interpolation=cv2.INTER_LINEAR) >= 128
                       for m in lm.mask[sl]])  # fmt: skip
     maps = undistort_maps(camera)
@@ -122,7 +181,42 @@ def link_point_indices(link: int) -> np.ndarray:
     return np.array([POINT_NAMES.index(n) for n in LINK_POINTS[LINK_NAMES[link]]])
 
 
-def points_in_link_frame(body: Body, pos: np.ndarray, rot: np.ndarray, link: int) -> np.ndarray:
+def link_bones(link: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The bones link ``link``'s solve fits: ``(bones, points, ends)``.
+
+    ``bones``: (B,) indices into ``BONES``; ``points``: (n,) indices into
+    ``POINT_NAMES`` of their ends; ``ends``: (B, 2) positions of each bone's two ends
+    in ``points``.
+    """
+    pairs = LINK_BONES[LINK_NAMES[link]]
+    bones = np.array([BONES.index(p) for p in pairs], dtype=int)
+    points = np.array(sorted({POINT_NAMES.index(n) for p in pairs for n in p}), dtype=int)
+    ends = np.array([[int(np.flatnonzero(points == POINT_NAMES.index(n))[0]) for n in p]
+                     for p in pairs], dtype=int).reshape(-1, 2)  # fmt: skip
+    return bones, points, ends
+
+
+def direction_errors(rotation: np.ndarray, world: np.ndarray, targets: LandmarkTargets,
+                     bones: np.ndarray, ends: np.ndarray, sigma: float, cap: float
+                     ) -> np.ndarray:  # fmt: skip
+    """(F, 3B) the saturated direction errors of bones (units of ``sigma``).
+
+    Args:
+        rotation: (3, 3) the camera's rotation (its axes as columns, in the world).
+        world: (F, n, 3) the bones' end points in the world (m).
+        targets: the landmarks, with ``directions``.
+        bones: (B,) indices into ``BONES``; ``ends``: (B, 2) rows of ``world``.
+        sigma: one unit of unit-vector difference; cap: where it saturates (units).
+    """
+    v = (world[:, ends[:, 1]] - world[:, ends[:, 0]]) @ rotation  # world to camera axes
+    v = v / np.maximum(np.linalg.norm(v, axis=-1, keepdims=True), 1e-9)
+    e = (v - targets.directions[: len(v), bones]) / sigma
+    norm = np.linalg.norm(e, axis=-1, keepdims=True)
+    return (e / np.sqrt(1.0 + (norm / cap) ** 2)).reshape(len(e), -1)
+
+
+def points_in_link_frame(body: Body, pos: np.ndarray, rot: np.ndarray, link: int,
+                         idx: np.ndarray | None = None) -> np.ndarray:  # fmt: skip
     """(F, n, 3) the link's points in its own frame at the current poses.
 
     Args:
@@ -131,9 +225,10 @@ def points_in_link_frame(body: Body, pos: np.ndarray, rot: np.ndarray, link: int
         rot: (F, 11, 3, 3) link rotations.
         link: the link solved; the others stay as they are, so its points move rigidly
             with it.
+        idx: (n,) indices into ``POINT_NAMES`` (default the link's ``LINK_POINTS``).
     """
     carriers, offsets = point_offsets(body)
-    idx = link_point_indices(link)
+    idx = link_point_indices(link) if idx is None else idx
     c = carriers[idx]
     world = pos[:, c] + offsets[idx][None, :, None] * rot[:, c][..., 2]  # (F, n, 3)
     return np.einsum("fji,fnj->fni", rot[:, link], world - pos[:, link, None])

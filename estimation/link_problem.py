@@ -36,7 +36,13 @@ from bodymodel.dynamics import LINK_DOFS
 from bodymodel.kinematics import link_poses
 from bodymodel.skeleton import LINK_NAMES, LINKS
 from estimation import costs
-from estimation.landmark_term import link_point_indices, points_in_link_frame, saturated_errors
+from estimation.landmark_term import (
+    direction_errors,
+    link_bones,
+    link_point_indices,
+    points_in_link_frame,
+    saturated_errors,
+)
 from estimation.occlusion import SurfaceSamples, descendants, sample_pixels, visibility
 from estimation.prior import prior_weights
 from estimation.search import search as coarse_search
@@ -218,7 +224,7 @@ class LinkProblem:
                          rot: np.ndarray, link: int) -> None:  # fmt: skip
         """The landmark block (:mod:`estimation.landmark_term`), or None without landmarks."""
         lt = terms.landmarks
-        self.lmk_block = None
+        self.lmk_block = self.dir_block = None
         if lt is None or settings.landmark_weight <= 0:
             return
         self.lmk_points = link_point_indices(link)
@@ -228,12 +234,25 @@ class LinkProblem:
         n_f, n_c = coef.shape
         self.lmk_block = ("lmk", coef.ravel(), [(1.0, np.repeat(np.arange(n_f), n_c),
                                                  np.tile(np.arange(n_c), n_f))])  # fmt: skip
+        bones, points, self.dir_ends = link_bones(link)
+        if lt.directions is None or settings.landmark_direction_weight <= 0 or not len(bones):
+            return
+        self.dir_bones = bones
+        self.dir_local = points_in_link_frame(terms.body, pos, rot, link, points)
+        w = lt.direction_weight[: len(pos), bones]
+        coef = np.sqrt(settings.landmark_direction_weight / max(int((w > 0).sum()), 1))
+        coef = coef * np.repeat(w, 3, 1)
+        n_f, n_c = coef.shape
+        self.dir_block = ("dir", coef.ravel(), [(1.0, np.repeat(np.arange(n_f), n_c),
+                                                 np.tile(np.arange(n_c), n_f))])  # fmt: skip
 
     def _blocks(self) -> list[tuple[tuple, float]]:
         """The image blocks with their scales, in the order of the residuals."""
         out = [(b, self.lum_scale) for b in self.lum_blocks] + [(self.sil_block, self.sil_w)]
         if self.lmk_block is not None:
             out.append((self.lmk_block, 1.0))
+        if self.dir_block is not None:
+            out.append((self.dir_block, 1.0))
         return out
 
     # --- the model --------------------------------------------------------------------
@@ -285,6 +304,12 @@ class LinkProblem:
             world = np.einsum("fij,fnj->fni", rot_k, self.lmk_local) + pos_k[:, None, :]
             out["lmk"] = saturated_errors(self.t.camera, world, self.t.landmarks, self.lmk_points,
                                           self.s.landmark_cap)  # fmt: skip
+            if self.dir_block is not None:
+                ends = np.einsum("fij,fnj->fni", rot_k, self.dir_local) + pos_k[:, None, :]
+                out["dir"] = direction_errors(self.t.camera.rotation, ends, self.t.landmarks,
+                                              self.dir_bones, self.dir_ends,
+                                              self.s.landmark_direction_sigma,
+                                              self.s.landmark_cap)  # fmt: skip
         if self.s.luminance == "region":
             out["region"] = np.stack(
                 [costs.region_means(out["vals"][:, self.owner == d], self.vis[:, self.owner == d])
@@ -351,6 +376,8 @@ class LinkProblem:
         parts = [self._lum_residuals(q), self.sil_w * self._block_residuals(self.sil_block, q)]
         if self.lmk_block is not None:
             parts.append(self._block_residuals(self.lmk_block, q))
+        if self.dir_block is not None:
+            parts.append(self._block_residuals(self.dir_block, q))
         if self.torque_on:
             parts.append(self.tau_scale * self._torque_values(values).ravel())
         parts.append(self.prior_w * (x - self.xs))
@@ -454,6 +481,9 @@ class LinkProblem:
         if self.lmk_block is not None:
             lmk = self._block_residuals(self.lmk_block, q)
             out["landmarks"] = float(lmk @ lmk)
+        if self.dir_block is not None:
+            d = self._block_residuals(self.dir_block, q)
+            out["directions"] = float(d @ d)
         if self.torque_on:
             tv = values if torque_values is None else torque_values
             tau = self.tau_scale * self._torque_values(tv).ravel()
@@ -475,7 +505,7 @@ class LinkProblem:
         for block, scale in self._blocks():
             r = scale * self._block_residuals(block, q)
             frames, cols = block[2][0][1], block[2][0][2]
-            if owner is not None and block is not self.lmk_block:
+            if owner is not None and block is not self.lmk_block and block is not self.dir_block:
                 r = r * (self.owner[cols] == owner)
             out += np.bincount(frames, weights=r * r, minlength=self.n_frames)
         if torque and self.torque_on:

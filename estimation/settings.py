@@ -87,6 +87,10 @@ class EstimateSettings:
         landmark_sigma: one unit of landmark error, as a share of the person's height in
             the image.
         landmark_cap: where a landmark's error saturates (units of ``landmark_sigma``).
+        landmark_direction_weight: weight of the 3D landmarks' bone directions when the
+            landmarks have them (:mod:`estimation.landmark_term`; 0 leaves them out).
+        landmark_direction_sigma: one unit of direction error (unit-vector difference;
+            0.2 is about 11 degrees).
         seed: seed of the sample subsets (and nlopt), so that runs repeat exactly.
     """
 
@@ -125,6 +129,8 @@ class EstimateSettings:
     landmark_weight: float = 0.3
     landmark_sigma: float = 0.02
     landmark_cap: float = 3.0
+    landmark_direction_weight: float = 0.3
+    landmark_direction_sigma: float = 0.2
     seed: int = 0
 
     def __post_init__(self) -> None:
@@ -137,7 +143,8 @@ class EstimateSettings:
                 )
         for name in ("alpha", "beta", "silhouette", "prior", "depth_prior", "blur_px",
                      "coarse_blur_px", "move_px", "search_deg", "search_root_deg",
-                     "search_root_m", "search_smooth", "trust_z", "landmark_weight"):  # fmt: skip
+                     "search_root_m", "search_smooth", "trust_z", "landmark_weight",
+                     "landmark_direction_weight"):  # fmt: skip
             v = getattr(self, name)
             if not (np.isfinite(v) and v >= 0):
                 raise InputError(f"{name} must be a number >= 0, got {v}")
@@ -145,7 +152,7 @@ class EstimateSettings:
         if 0.0 not in tw or not all(0.0 <= w <= 1.0 for w in tw):
             raise InputError(f"trust_weights must lie in 0..1 and include 0, got {tw}")
         object.__setattr__(self, "trust_weights", tw)
-        for name in ("landmark_sigma", "landmark_cap"):
+        for name in ("landmark_sigma", "landmark_cap", "landmark_direction_sigma"):
             if not (np.isfinite(getattr(self, name)) and getattr(self, name) > 0):
                 raise InputError(f"{name} must be > 0, got {getattr(self, name)}")
         if not (np.isfinite(self.search_step_deg) and self.search_step_deg > 0):

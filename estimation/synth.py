@@ -199,6 +199,37 @@ def synthetic_landmarks(camera: Camera, body: Body, qpos: np.ndarray, px: float 
     return lm, conf
 
 
+def synthetic_world_landmarks(camera: Camera, body: Body, qpos: np.ndarray, metres: float = 0.0,
+                              seed: int = 0) -> np.ndarray:  # fmt: skip
+    """MediaPipe-like metric 3D landmarks of a known motion (its world landmarks).
+
+    The body points of :data:`estimation.keyframe_fit.BODY_POINTS` in the camera's axes
+    (x right, y down, z away from the camera), centred between the hips as MediaPipe
+    centres them, plus Gaussian noise of ``metres`` per axis.
+
+    Args:
+        camera: the video's camera (only its rotation matters).
+        body: the body.
+        qpos: (F, 37) the true poses.
+
+    Returns:
+        (F, 33, 3) metres (NaN for the landmarks no body point stands for).
+    """
+    from estimation.keyframe_fit import BODY_POINTS, POINT_NAMES, _Points
+
+    rng = np.random.default_rng(seed)
+    pts = _Points(body)
+    world = np.stack([pts(q) for q in np.asarray(qpos)]) @ camera.rotation  # camera axes
+    hips = [POINT_NAMES.index("hip_l"), POINT_NAMES.index("hip_r")]
+    world -= world[:, hips].mean(1, keepdims=True)
+    n = len(world)
+    out = np.full((n, 33, 3), np.nan)
+    for i, (idx, _, _) in enumerate(BODY_POINTS.values()):
+        for j in idx:
+            out[:, j] = world[:, i] + rng.normal(0.0, metres, (n, 3))
+    return out
+
+
 def synthesise(
     motion: Motion,
     out_dir: str | os.PathLike,

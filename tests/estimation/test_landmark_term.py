@@ -18,19 +18,22 @@ from estimation.keyframe_fit import BODY_POINTS, _Points
 from estimation.landmark_term import (
     LINK_POINTS,
     LandmarkTargets,
+    direction_errors,
+    link_bones,
     link_point_indices,
     points_in_link_frame,
     saturated_errors,
 )
 from estimation.optimizer import EstimateSettings, estimate_motion
-from estimation.synth import synthetic_landmarks
+from estimation.synth import synthetic_landmarks, synthetic_world_landmarks
 
 
 @pytest.fixture(scope="module")
 def walk(tiny_walk: Callable[[float], dict]) -> dict:
     data = tiny_walk(4.0)
     lm, conf = synthetic_landmarks(data["camera"], get_body(), data["truth"])
-    return {**data, "landmarks": lm, "confidence": conf}
+    world = synthetic_world_landmarks(data["camera"], get_body(), data["truth"])
+    return {**data, "landmarks": lm, "confidence": conf, "world": world}
 
 
 def test_points_ride_on_their_links(walk: dict) -> None:
@@ -77,3 +80,49 @@ def test_landmarks_improve_the_estimate(walk: dict) -> None:
         out,
         spline,
     )
+
+
+def test_bone_directions_vanish_at_the_truth(walk: dict) -> None:
+    """At the true poses every bone points where the exact 3D landmarks say; turning a
+    limb by 10 degrees costs about 10 degrees' worth (0.17 in unit-vector difference)."""
+    body = get_body()
+    q = walk["truth"].copy()
+    lt = LandmarkTargets.from_landmarks(walk["landmarks"], walk["confidence"], 0.02,
+                                        world=walk["world"])  # fmt: skip
+    pos, rot = link_poses(body, q)
+    for link in range(len(LINK_NAMES)):
+        bones, points, ends = link_bones(link)
+        if not len(bones):
+            continue
+        local = points_in_link_frame(body, pos, rot, link, points)
+        world = np.einsum("fij,fnj->fni", rot[:, link], local) + pos[:, link, None]
+        e = direction_errors(walk["camera"].rotation, world, lt, bones, ends, 1.0, 1e6)
+        assert np.abs(e).max() < 1e-9, LINK_NAMES[link]
+    # the left upper arm turned 10 degrees about its shoulder's first axis
+    link = LINK_NAMES.index("upper_arm_l")
+    bones, points, ends = link_bones(link)
+    q2 = q.copy()
+    q2[:, 7 + 3 * (link - 1)] += np.radians(10.0)
+    pos2, rot2 = link_poses(body, q2)
+    local = points_in_link_frame(body, pos2, rot2, link, points)
+    world = np.einsum("fij,fnj->fni", rot2[:, link], local) + pos2[:, link, None]
+    e = direction_errors(walk["camera"].rotation, world, lt, bones, ends, 1.0, 1e6)
+    assert np.linalg.norm(e, axis=1).max() == pytest.approx(2 * np.sin(np.radians(5.0)), rel=1e-6)
+
+
+def test_bone_directions_tell_depth(walk: dict) -> None:
+    """With the 3D landmarks' directions the estimate's joints come nearer the truth
+    than with the 2D landmarks alone (one camera does not see depth)."""
+    p = walk["poses"]
+    out = {}
+    for w_dir in (0.0, 1.0):
+        lt = LandmarkTargets.from_landmarks(walk["landmarks"], walk["confidence"], 0.02,
+                                            world=walk["world"])  # fmt: skip
+        s = EstimateSettings(max_iter=3, max_samples=120, self_check=False, landmark_weight=1.0,
+                             landmark_direction_weight=w_dir)  # fmt: skip
+        res = estimate_motion(get_body(), walk["camera"], walk["frames"], p.frames, p.qpos,
+                              30.0, s, landmarks=lt)  # fmt: skip
+        out[w_dir] = evaluate_qpos(res.qpos, walk["truth"], p.frames)
+        assert all(r.cost_after <= r.cost_before for r in res.links)
+        assert ("directions" in res.links[-1].terms_after) == (w_dir > 0)
+    assert out[1.0].mpjpe_mm < 0.95 * out[0.0].mpjpe_mm, out
