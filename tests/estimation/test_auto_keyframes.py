@@ -52,3 +52,18 @@ def test_every_and_listed() -> None:
                         ([5, 3], "strictly increasing"), ([4], "at least two")):  # fmt: skip
         with pytest.raises(InputError, match=msg):
             listed_keyframes(det, frames)
+
+
+def test_a_one_frame_slip_of_the_model_is_not_an_extreme() -> None:
+    """A wrist thrown 200 px for one frame (a swap, a lost limb) is the furthest pose of
+    all; the running median keeps it from being a keyframe, and the keyframes stay half
+    a mean spacing apart."""
+    lm, conf = _swinging_arm()
+    lm[40, 15] += [200.0, 0.0]
+    det = np.ones(len(lm), bool)
+    raw = auto_keyframes(lm, conf, det, 6, smooth=1, min_gap=0.0)
+    assert 40 in raw
+    keys = auto_keyframes(lm, conf, det, 6)
+    assert 40 not in keys
+    assert np.all(np.abs(np.sort(keys[1:-1]) - np.array([7.5, 22.5, 37.5, 52.5])) <= 1.5), keys
+    assert np.diff(keys).min() >= 0.5 * 60 / 5
