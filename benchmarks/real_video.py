@@ -56,7 +56,12 @@ from bodymodel.body import get_body  # noqa: E402
 from bodymodel.calibration import read_calibration, undistort_pixels  # noqa: E402
 from bodymodel.camera import Camera  # noqa: E402
 from estimation.auto_keyframes import auto_keyframes, every_keyframes  # noqa: E402
-from estimation.keyframe_fit import POINT_NAMES, _Points, fit_keyframes  # noqa: E402
+from estimation.keyframe_fit import (  # noqa: E402
+    FITTED_KEY_WEIGHT,
+    POINT_NAMES,
+    _Points,
+    fit_keyframes,
+)
 from estimation.landmark_term import targets_and_masks  # noqa: E402
 from estimation.landmarks import extract_landmarks  # noqa: E402
 from estimation.optimizer import EstimateSettings, estimate_motion  # noqa: E402
@@ -138,7 +143,8 @@ def scores(pred: np.ndarray, ref: np.ndarray) -> dict[str, float]:
 
 
 def run_view(view: str, data: Path, auto: int | str, scale: float, max_px: float,
-             settings: EstimateSettings | None = None, save: Path | None = None) -> dict:  # fmt: skip
+             settings: EstimateSettings | None = None, save: Path | None = None,
+             key_weight: float = FITTED_KEY_WEIGHT) -> dict:  # fmt: skip
     cams = {c.name: c.camera for c in read_calibration(data / "Calib.toml")}
     names = sorted(cams)
     t = {}
@@ -189,8 +195,9 @@ def run_view(view: str, data: Path, auto: int | str, scale: float, max_px: float
         fps = v.fps
     targets, masks = targets_and_masks(lm, cam, small, 0, lm.n_frames, settings.landmark_sigma)
     t0 = time.perf_counter()
+    key_w = np.full(len(keys), key_weight)  # as hitogata keyframes writes them
     est = estimate_motion(body, small, frames, keys, fit.qpos, fps, settings, landmarks=targets,
-                          person_masks=masks)  # fmt: skip
+                          person_masks=masks, key_weights=key_w)  # fmt: skip
     t["estimate_s_per_frame"] = (time.perf_counter() - t0) / lm.n_frames
     pts = _Points(body)
     ours = np.stack([pts(q) for q in est.qpos])[:, _P]
@@ -235,6 +242,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--max-px", type=float, default=30.0,
                     help="reference points must reproject within this in both views (px)")  # fmt: skip
     ap.add_argument("--settings", default="{}", help="JSON of EstimateSettings fields")
+    ap.add_argument("--key-weight", type=float, default=FITTED_KEY_WEIGHT,
+                    help=f"the keyframes' weight (default {FITTED_KEY_WEIGHT:g}, as hitogata "
+                    "keyframes writes them; 1: exact)")  # fmt: skip
     ap.add_argument("--json", help="write the rows here")
     ap.add_argument("--save", help="write each view's joints (reference, peer, spline, "
                     "estimate; m, world) to DIR/VIEW.npz")  # fmt: skip
@@ -248,7 +258,7 @@ def main(argv: list[str] | None = None) -> int:
     for view in args.views.split(","):
         keys = f"every:{args.every}" if args.every else args.auto
         rows.append(run_view(view, data, keys, args.scale, args.max_px, settings,
-                             Path(args.save) if args.save else None))  # fmt: skip
+                             Path(args.save) if args.save else None, args.key_weight))  # fmt: skip
         r = rows[-1]
         print(f"{view}: PA-MPJPE peer {r['peer']['pa_mpjpe_mm']:.0f} (sides fixed "
               f"{r['peer_sides_fixed']['pa_mpjpe_mm']:.0f}) spline "

@@ -65,6 +65,11 @@ BODY_POINTS: dict[str, tuple[tuple[int, ...], str, float]] = {
 """The body points fitted, each to the mean of one or two landmarks."""
 
 POINT_NAMES: tuple[str, ...] = tuple(BODY_POINTS)
+
+FITTED_KEY_WEIGHT = 0.5
+"""The ``weight`` ``hitogata keyframes`` writes for a fitted pose: the estimate treats
+it as a start a few degrees off (free, held by a prior of ``key_sigma_deg / 0.5``, 6
+degrees), not as an animator's exact pose (weight 1). Chosen on Pose2Sim's cam01."""
 _TRUNK = ("shoulder_l", "shoulder_r", "hip_l", "hip_r")
 BONES: tuple[tuple[str, str], ...] = (
     ("shoulder_l", "elbow_l"), ("elbow_l", "wrist_l"), ("shoulder_r", "elbow_r"),

@@ -90,7 +90,7 @@ class LinkProblem:
 
     def __init__(self, terms: VideoTerms, settings: EstimateSettings, ms: MotionSpline,
                  ms0: MotionSpline, link: int, key_frames: np.ndarray, fps: float,
-                 coarse: bool = False) -> None:  # fmt: skip
+                 coarse: bool = False, key_weights: np.ndarray | None = None) -> None:  # fmt: skip
         self.t, self.s, self.ms, self.link, self.fps = terms, settings, ms, link, fps
         self.images = terms.images[settings.coarse_blur_px if coarse else settings.blur_px]
         self.sil_cap = _SIL_CAP_PX * (3.0 if coarse else 1.0)
@@ -99,8 +99,16 @@ class LinkProblem:
         n_frames = round(float(spline.knots[-1])) + 1
         self.frames = np.arange(n_frames)
         free = spline.free_rows.copy()
+        # the trust in each knot's keyframe value: below 1 it is free (a fitted pose)
+        knot_w = np.ones(len(spline.knots))
+        if key_weights is not None:
+            at = np.searchsorted(np.asarray(key_frames, dtype=np.float64), spline.knots)
+            at = np.clip(at, 0, len(key_frames) - 1)
+            hit = spline.key & np.isclose(np.asarray(key_frames, dtype=np.float64)[at], spline.knots)
+            knot_w[hit] = np.asarray(key_weights, dtype=np.float64)[at[hit]]
         if settings.free_keys:
             free[0::3] = True
+        free[0::3] |= knot_w < 1.0
         self.rows = np.flatnonzero(free)
         # the links whose joints move in this solve: the link and, with joint_children,
         # the links hanging from it (their estimate is only a start for their own level)
@@ -216,7 +224,8 @@ class LinkProblem:
         def luminance(x: np.ndarray) -> np.ndarray:
             return self._lum_residuals(self._quantities(self._values(x)))
 
-        pw = prior_weights(settings, link, self.ch, self.rows, ms.spline.key, self.x0, luminance)
+        pw = prior_weights(settings, link, self.ch, self.rows, ms.spline.key, self.x0, luminance,
+                           knot_w)  # fmt: skip
         self.prior_w, self.stiffness, self.narrow = pw.weights, pw.stiffness, pw.narrow
         self.depth_w = float(np.sqrt(settings.depth_prior / nr) / 0.02) if link == 0 else 0.0
 

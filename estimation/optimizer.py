@@ -119,28 +119,33 @@ class _Run:
     held: np.ndarray
     held_qpos: np.ndarray
     seconds: float = 0.0
+    key_weights: np.ndarray | None = None
 
 
 def _new_run(terms: VideoTerms, renderer: BodyRenderer, s: EstimateSettings, keys: np.ndarray,
-             key_qpos: np.ndarray, held: np.ndarray | None = None) -> _Run:  # fmt: skip
+             key_qpos: np.ndarray, held: np.ndarray | None = None,
+             key_weights: np.ndarray | None = None) -> _Run:  # fmt: skip
     keep = np.ones(len(keys), bool)
     if held is not None:
         keep[held] = False
     ms0 = MotionSpline.from_keyframes(keys[keep], key_qpos[keep]).subdivide_every(s.knot_step)
     t = copy.copy(terms)  # the frames are shared, the depth of the estimate is not
     t.cache = DepthCache(renderer, terms.body, s.move_px)
-    return _Run(keys[keep], ms0, ms0, t, keys[~keep], key_qpos[~keep])
+    kw = None if key_weights is None else key_weights[keep]
+    return _Run(keys[keep], ms0, ms0, t, keys[~keep], key_qpos[~keep], key_weights=kw)
 
 
 def _solve_link(run: _Run, s: EstimateSettings, li: int, fps: float
                 ) -> tuple[LinkProblem, np.ndarray, float, float, int]:  # fmt: skip
     """Solve one link in one run: ``(problem, solution x, cost before, cost after, evaluations)``."""
-    prob = LinkProblem(run.terms, s, run.ms, run.ms0, li, run.keys, fps)
+    prob = LinkProblem(run.terms, s, run.ms, run.ms0, li, run.keys, fps,
+                       key_weights=run.key_weights)  # fmt: skip
     start_x, n_coarse = None, 0
     if s.coarse_blur_px > 0:
         # coarse to fine: a blurred image first widens the basin of attraction (a shank
         # can be 10 pixels off the spline)
-        coarse = LinkProblem(run.terms, s, run.ms, run.ms0, li, run.keys, fps, coarse=True)
+        coarse = LinkProblem(run.terms, s, run.ms, run.ms0, li, run.keys, fps, coarse=True,
+                             key_weights=run.key_weights)  # fmt: skip
         start_x, _, _, n_coarse = coarse.solve()
     x, c0, c1, nfev = prob.solve(start_x)
     return prob, x, c0, c1, nfev + n_coarse
@@ -244,6 +249,7 @@ def estimate_motion(
     progress: bool = False,
     landmarks: LandmarkTargets | None = None,
     person_masks: np.ndarray | None = None,
+    key_weights: np.ndarray | None = None,
 ) -> EstimateResult:
     """Estimate the motion of every frame from a video and keyframes.
 
@@ -265,6 +271,10 @@ def estimate_motion(
             of every link's objective (:mod:`estimation.landmark_term`).
         person_masks: (F, H, W) bool, the person's pixels per frame: the silhouette
             (instead of what differs from the median frame).
+        key_weights: (K,) the trust in each keyframe (a keyframe file's ``weight``, > 0;
+            above 1 counts as 1): 1 keeps it exact (unless ``settings.free_keys``),
+            below 1 frees it with a prior of ``key_sigma_deg / weight``
+            (:mod:`estimation.prior`).
 
     Returns:
         The estimate, the spline it started from, per-link reports and the self-check.
@@ -276,6 +286,11 @@ def estimate_motion(
     key_qpos = np.asarray(key_qpos, dtype=np.float64)
     if keys[0] != 0 or keys[-1] != n - 1:
         raise InputError("the first and the last estimated frame must be keyframes")
+    if key_weights is not None:
+        key_weights = np.asarray(key_weights, dtype=np.float64)
+        if key_weights.shape != keys.shape or not np.all(key_weights > 0):
+            raise InputError(f"keyframe weights must be {len(keys)} positive numbers")
+        key_weights = np.minimum(key_weights, 1.0)
     ms0 = MotionSpline.from_keyframes(keys, key_qpos).subdivide_every(s.knot_step)
     all_frames = np.arange(n)
     spline_qpos = ms0.qpos(all_frames)
@@ -284,9 +299,9 @@ def estimate_motion(
         return EstimateResult(spline_qpos, spline_qpos, reports, time.perf_counter() - start, 0, s)
     with BodyRenderer(body, camera, fast=True) as renderer:
         terms = VideoTerms(body, camera, frames, s, renderer, landmarks, person_masks)
-        main = _Run(keys, ms0, ms0, terms, keys[:0], key_qpos[:0])
+        main = _Run(keys, ms0, ms0, terms, keys[:0], key_qpos[:0], key_weights=key_weights)
         _refine(main, s, fps, reports, progress)
-        folds = [_new_run(terms, renderer, s, keys, key_qpos, h)
+        folds = [_new_run(terms, renderer, s, keys, key_qpos, h, key_weights)
                  for h in (held_out_folds(len(keys)) if s.self_check else [])]  # fmt: skip
         for i, f in enumerate(folds):
             if progress:

@@ -6,7 +6,10 @@ channel (``_PROBE``: 1 degree for an angle, 1 cm for a root position); a DOF bel
 of the best-seen one of its kind is held with ``prior * H_max``, one above 25 % is free,
 and a small floor keeps the problem well posed. Hinges with a small anatomical range (at
 most ``narrow_range_deg`` wide) are held whatever the image says. With ``free_keys`` the
-keyframe values get a prior of ``key_sigma_deg`` too (cm for root positions).
+keyframe values get a prior of ``key_sigma_deg`` too (cm for root positions); a
+keyframe the file trusts less than fully (its ``weight`` below 1, as ``hitogata
+keyframes`` writes for poses fitted to landmarks) is free whatever ``free_keys`` says,
+with ``key_sigma_deg / weight``.
 
 The weights multiply ``x - xs``, the (nr * nch,) control values' change from the spline,
 in the link's residual vector (row-major: control row, then channel).
@@ -49,6 +52,7 @@ def prior_weights(
     key: np.ndarray,
     x0: np.ndarray,
     luminance: Callable[[np.ndarray], np.ndarray],
+    key_weight: np.ndarray | None = None,
 ) -> PriorWeights:
     """Prior residual weights: stiff where the image is not.
 
@@ -61,6 +65,9 @@ def prior_weights(
         key: (n+1,) bool, whether knot i carries a keyframe value.
         x0: (nr * nch,) the control values at the start, where the probes are taken.
         luminance: the luminance residuals at control values (as in the objective).
+        key_weight: (n+1,) the trust in knot i's keyframe value (1 where none is less
+            than fully trusted; None: all 1). Knots below 1 are free, held with
+            ``key_sigma_deg / weight``.
 
     Returns:
         The weights, the stiffness per channel and the narrow-range flags.
@@ -94,11 +101,13 @@ def prior_weights(
         floor = 1e-3 * settings.beta / _PROBE[kind] ** 2 / 25.0
         w[cols] = settings.prior * h_max * gate + floor
     per_param = np.sqrt(np.tile(w / nr, nr))
-    if settings.free_keys:
+    kw = np.ones(len(key)) if key_weight is None else np.asarray(key_weight, dtype=np.float64)
+    if settings.free_keys or (kw < 1.0).any():
         key_row = (rows % 3 == 0) & np.asarray(key)[rows // 3]
         is_key = key_row[:, None].repeat(nch, 1).ravel()
         sigma = np.array([0.01 * settings.key_sigma_deg if k == "position" else np.deg2rad(settings.key_sigma_deg)
                           for k in kinds])  # fmt: skip
-        key_w = np.tile(np.sqrt(settings.beta / nr) / sigma, nr)
+        trust = np.repeat(kw[rows // 3], nch)  # per parameter: its knot's trust
+        key_w = np.tile(np.sqrt(settings.beta / nr) / sigma, nr) * trust
         per_param = np.where(is_key, np.maximum(per_param, key_w), per_param)
     return PriorWeights(per_param, stiff, narrow)

@@ -66,6 +66,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--landmark-weight", type=float, default=d.landmark_weight,
                    help=f"weight of the landmark term (default {d.landmark_weight:g}; the "
                    "luminance term is 1 at the start)")  # fmt: skip
+    p.add_argument("--direction-weight", type=float, default=d.landmark_direction_weight,
+                   help="weight of the 3D landmarks' bone directions (default "
+                   f"{d.landmark_direction_weight:g})")  # fmt: skip
     p.add_argument("--height", type=float, default=1.75,
                    help="the person's stature in m (default 1.75; as given to keyframes)")  # fmt: skip
     p.add_argument(
@@ -101,7 +104,8 @@ def run(args: argparse.Namespace) -> int:
                                 beta=args.beta, prior=args.prior, max_iter=args.iterations,
                                 passes=args.passes, free_keys=args.free_keys, seed=args.seed,
                                 self_check=not args.no_self_check,
-                                landmark_weight=args.landmark_weight)  # fmt: skip
+                                landmark_weight=args.landmark_weight,
+                                landmark_direction_weight=args.direction_weight)  # fmt: skip
     camera = Camera.load(args.camera)
     poses = load_poses(args.keyframes)
     # a calibrated lens: the frames are undistorted at the file's size, then scaled
@@ -135,7 +139,8 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"--height must be a stature in metres (0.5-2.5), got {args.height}")
     body = get_body(BodyParams(height_m=args.height))
     res = estimate_motion(body, camera, frames, local_frames(poses, rng), poses.qpos, fps, settings,
-                          progress=not args.quiet, landmarks=targets, person_masks=masks)  # fmt: skip
+                          progress=not args.quiet, landmarks=targets, person_masks=masks,
+                          key_weights=poses.weights)  # fmt: skip
     motion = Motion.from_qpos(res.qpos, fps, body.params)
     save_motion_npz(out, motion, start_frame=np.int64(rng.start),
                     key_frames=np.asarray(poses.frames, np.int64), method=np.str_(args.method))  # fmt: skip

@@ -60,7 +60,7 @@ def run(args: argparse.Namespace) -> int:
     from bodymodel.poses import PoseSet, save_poses
     from estimation.auto_keyframes import auto_keyframes, every_keyframes, listed_keyframes
     from estimation.camera_guess import guess_camera, level_on_floor
-    from estimation.keyframe_fit import fit_keyframes
+    from estimation.keyframe_fit import FITTED_KEY_WEIGHT, fit_keyframes
     from estimation.landmarks import load_landmarks
     from estimation.sides import landmarks_with_consistent_sides
     from hitogata.cli_util import refuse_overwrite
@@ -105,8 +105,10 @@ def run(args: argparse.Namespace) -> int:
         z, pitch, roll = camera_attitude(camera)
         print(f"wrote {cam_out}: guessed camera, focal {camera.fx:.0f} px, {z:.2f} m above the "
               f"floor the feet stand on, pitch {pitch:+.1f} deg, roll {roll:+.1f} deg")  # fmt: skip
-    save_poses(out, PoseSet(frames, qpos, np.ones(len(frames), bool), np.ones(len(frames)),
-                            lm.fps))  # fmt: skip
+    # fitted poses are starts a few degrees off, not an animator's exact poses: the
+    # estimate frees keyframes of weight below 1 (set one's weight to 1 to hold it)
+    save_poses(out, PoseSet(frames, qpos, np.ones(len(frames), bool),
+                            np.full(len(frames), FITTED_KEY_WEIGHT), lm.fps))  # fmt: skip
     worst = int(np.argmax(fit.reprojection_px))
     print(f"wrote {out}: {len(frames)} keyframes at frames {', '.join(map(str, frames))}; "
           f"median reprojection {np.median(fit.reprojection_px):.1f} px (worst "

@@ -126,3 +126,23 @@ def test_bone_directions_tell_depth(walk: dict) -> None:
         assert all(r.cost_after <= r.cost_before for r in res.links)
         assert ("directions" in res.links[-1].terms_after) == (w_dir > 0)
     assert out[1.0].mpjpe_mm < 0.95 * out[0.0].mpjpe_mm, out
+
+
+def test_fitted_keyframes_move_towards_the_landmarks(walk: dict) -> None:
+    """Keyframes 4 degrees off, given weight 0.5 (as ``hitogata keyframes`` writes fitted
+    poses), are freed: with exact landmarks their hinge error at the keyframes falls;
+    with weight 1 they stay exactly as given."""
+    p = walk["poses"]
+    lt = LandmarkTargets.from_landmarks(walk["landmarks"], walk["confidence"], 0.02,
+                                        world=walk["world"])  # fmt: skip
+    s = EstimateSettings(max_iter=3, max_samples=120, self_check=False, landmark_weight=3.0)
+    out = {}
+    for w in (1.0, 0.5):
+        res = estimate_motion(get_body(), walk["camera"], walk["frames"], p.frames, p.qpos,
+                              30.0, s, landmarks=lt, key_weights=np.full(len(p.frames), w))  # fmt: skip
+        out[w] = np.degrees(np.abs(res.qpos[p.frames, 7:] - walk["truth"][p.frames, 7:])).mean()
+        if w == 1.0:
+            assert np.array_equal(res.qpos[p.frames, 7:], p.qpos[:, 7:])
+    start = np.degrees(np.abs(p.qpos[:, 7:] - walk["truth"][p.frames, 7:])).mean()
+    assert out[1.0] == pytest.approx(start)
+    assert out[0.5] < 0.9 * start, (out, start)
