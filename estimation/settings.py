@@ -126,10 +126,10 @@ class EstimateSettings:
     self_check: bool = True
     trust_weights: tuple[float, ...] = TRUST_WEIGHTS
     trust_z: float = TRUST_Z
-    landmark_weight: float = 0.3
+    landmark_weight: float = 3.0
     landmark_sigma: float = 0.02
     landmark_cap: float = 3.0
-    landmark_direction_weight: float = 0.3
+    landmark_direction_weight: float = 3.0
     landmark_direction_sigma: float = 0.2
     seed: int = 0
 
