@@ -83,12 +83,15 @@ class EstimateSettings:
             spline: the refinement's mean gain at the held-out keyframes must exceed
             this many standard errors (0: the least error decides).
         landmark_weight: weight of the 2D landmark term when landmarks are given
-            (:mod:`estimation.landmark_term`; 0 leaves them out).
+            (:mod:`estimation.landmark_term`; 0 leaves them out). 3, chosen on the
+            Pose2Sim recording's cam01 (joint positions); 0.3 gives better hinge angles
+            on clean synthetic video (README, "Benchmarks").
         landmark_sigma: one unit of landmark error, as a share of the person's height in
             the image.
         landmark_cap: where a landmark's error saturates (units of ``landmark_sigma``).
         landmark_direction_weight: weight of the 3D landmarks' bone directions when the
-            landmarks have them (:mod:`estimation.landmark_term`; 0 leaves them out).
+            landmarks have them (:mod:`estimation.landmark_term`; 0 leaves them out; 3,
+            chosen on cam01 with the landmark weight).
         landmark_direction_sigma: one unit of direction error (unit-vector difference;
             0.2 is about 11 degrees).
         seed: seed of the sample subsets (and nlopt), so that runs repeat exactly.
