@@ -6,7 +6,8 @@ a time, the way a user would run it:
 
 1. ``hitogata landmarks`` on every view (BlazePose on LiteRT, cached per video);
 2. ``hitogata camera --from Calib.toml`` for the input view (its lens undistorted);
-3. ``hitogata keyframes --auto N`` on the input view (the body fitted to its landmarks);
+3. ``hitogata keyframes --auto N --height floor`` on the input view (the body fitted to
+   its landmarks, its stature the one that puts the feet on the lab's floor);
 4. ``hitogata estimate --landmarks`` on the input view at ``--scale``.
 
 **The reference** is triangulated from the *other* views' 2D landmarks (undistorted,
@@ -52,6 +53,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 _HERE = Path(__file__).resolve().parent
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 
+from bodymodel.anthropometry import BodyParams  # noqa: E402
 from bodymodel.body import get_body  # noqa: E402
 from bodymodel.calibration import read_calibration, undistort_pixels  # noqa: E402
 from bodymodel.camera import Camera  # noqa: E402
@@ -66,6 +68,7 @@ from estimation.landmark_term import targets_and_masks  # noqa: E402
 from estimation.landmarks import extract_landmarks  # noqa: E402
 from estimation.optimizer import EstimateSettings, estimate_motion  # noqa: E402
 from estimation.sides import landmarks_with_consistent_sides  # noqa: E402
+from estimation.stature import floor_scale, scaled_poses  # noqa: E402
 from estimation.video import VideoReader  # noqa: E402
 
 DATA = _HERE.parent.parent / "shared" / "video" / "pose2sim_single_person"
@@ -144,7 +147,7 @@ def scores(pred: np.ndarray, ref: np.ndarray) -> dict[str, float]:
 
 def run_view(view: str, data: Path, auto: int | str, scale: float, max_px: float,
              settings: EstimateSettings | None = None, save: Path | None = None,
-             key_weight: float = FITTED_KEY_WEIGHT) -> dict:  # fmt: skip
+             key_weight: float = FITTED_KEY_WEIGHT, height: str = "floor") -> dict:  # fmt: skip
     cams = {c.name: c.camera for c in read_calibration(data / "Calib.toml")}
     names = sorted(cams)
     t = {}
@@ -183,6 +186,14 @@ def run_view(view: str, data: Path, auto: int | str, scale: float, max_px: float
     fit = fit_keyframes(body, cam, undistort_pixels(cam, lm.landmarks[keys]),
                         lm.confidence[keys], lm.world[keys])  # fmt: skip
     t["keyframes_s_per_key"] = (time.perf_counter() - t0) / len(keys)
+    key_qpos = fit.qpos
+    if height == "floor":  # as hitogata keyframes --height floor
+        scale = floor_scale(cam, body, key_qpos)
+        body = get_body(BodyParams(height_m=body.params.height_m * scale))
+        key_qpos = scaled_poses(cam, key_qpos, scale)
+    else:
+        body = get_body(BodyParams(height_m=float(height)))
+        key_qpos = scaled_poses(cam, key_qpos, float(height) / 1.75)
     # estimate
     small = cam.scaled(scale)
     settings = settings or EstimateSettings()
@@ -196,7 +207,7 @@ def run_view(view: str, data: Path, auto: int | str, scale: float, max_px: float
     targets, masks = targets_and_masks(lm, cam, small, 0, lm.n_frames, settings.landmark_sigma)
     t0 = time.perf_counter()
     key_w = np.full(len(keys), key_weight)  # as hitogata keyframes writes them
-    est = estimate_motion(body, small, frames, keys, fit.qpos, fps, settings, landmarks=targets,
+    est = estimate_motion(body, small, frames, keys, key_qpos, fps, settings, landmarks=targets,
                           person_masks=masks, key_weights=key_w)  # fmt: skip
     t["estimate_s_per_frame"] = (time.perf_counter() - t0) / lm.n_frames
     pts = _Points(body)
@@ -209,7 +220,7 @@ def run_view(view: str, data: Path, auto: int | str, scale: float, max_px: float
         return p + (ref[:, _HIPS].mean(1) - p[:, _HIPS].mean(1))[:, None]  # on the hips
 
     peer, peer_fixed = placed(raw_world), placed(lm.world)
-    row = {"view": view, "keyframes": keys.tolist(), "frames_scored":
+    row = {"view": view, "keyframes": keys.tolist(), "height_m": body.params.height_m, "frames_scored":
            int(np.isfinite(ref).all(-1).any(-1).sum()), "joints_scored": int(np.isfinite(ref).all(-1).sum()),
            "peer": scores(peer, ref), "peer_sides_fixed": scores(peer_fixed, ref),
            "spline": scores(spline, ref), "estimate": scores(ours, ref),
@@ -242,6 +253,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--max-px", type=float, default=30.0,
                     help="reference points must reproject within this in both views (px)")  # fmt: skip
     ap.add_argument("--settings", default="{}", help="JSON of EstimateSettings fields")
+    ap.add_argument("--height", default="floor",
+                    help="the subject's stature: 'floor' (default, as hitogata keyframes "
+                    "--height floor) or metres")  # fmt: skip
     ap.add_argument("--key-weight", type=float, default=FITTED_KEY_WEIGHT,
                     help=f"the keyframes' weight (default {FITTED_KEY_WEIGHT:g}, as hitogata "
                     "keyframes writes them; 1: exact)")  # fmt: skip
@@ -258,7 +272,8 @@ def main(argv: list[str] | None = None) -> int:
     for view in args.views.split(","):
         keys = f"every:{args.every}" if args.every else args.auto
         rows.append(run_view(view, data, keys, args.scale, args.max_px, settings,
-                             Path(args.save) if args.save else None, args.key_weight))  # fmt: skip
+                             Path(args.save) if args.save else None, args.key_weight,
+                             args.height))  # fmt: skip
         r = rows[-1]
         print(f"{view}: PA-MPJPE peer {r['peer']['pa_mpjpe_mm']:.0f} (sides fixed "
               f"{r['peer_sides_fixed']['pa_mpjpe_mm']:.0f}) spline "

@@ -23,7 +23,11 @@ A pose file is JSON an animator can write by hand::
 - ``joints_deg``: hinge angles in degrees by hinge name (``<joint>_x|y|z``); hinges
   not given are zero.
 - ``fps`` (optional): the frame rate the frame numbers refer to.
-- ``weight`` (optional, per pose, default 1): how much the pose is trusted.
+- ``weight`` (optional, per pose, default 1): how much the pose is trusted. Estimation
+  holds a keyframe of weight 1 exactly and lets one below 1 move (``hitogata
+  keyframes`` writes its fitted poses with 0.5).
+- ``height_m`` (optional, top level): the stature of the body the poses were made for
+  (m); ``hitogata estimate`` builds that body unless ``--height`` says otherwise.
 
 ``"keyframes"`` is accepted as a synonym of ``"poses"``.
 """
@@ -185,8 +189,9 @@ def load_poses(path: str | os.PathLike) -> PoseSet:
     return parse_poses(doc, str(p))
 
 
-def poses_to_json(poses: PoseSet) -> dict:
-    """The JSON document of a pose set (inverse of :func:`parse_poses`)."""
+def poses_to_json(poses: PoseSet, height_m: float | None = None) -> dict:
+    """The JSON document of a pose set (inverse of :func:`parse_poses`), with the body's
+    stature when given."""
     out = []
     for k in range(len(poses)):
         q = poses.qpos[k]
@@ -201,13 +206,27 @@ def poses_to_json(poses: PoseSet) -> dict:
     doc: dict = {"format": FORMAT}
     if poses.fps is not None:
         doc["fps"] = poses.fps
+    if height_m is not None:
+        doc["height_m"] = float(height_m)
     doc["poses"] = out
     return doc
 
 
-def save_poses(path: str | os.PathLike, poses: PoseSet) -> None:
-    """Write a pose file atomically."""
-    write_text(path, json.dumps(poses_to_json(poses), indent=1) + "\n")
+def save_poses(path: str | os.PathLike, poses: PoseSet, height_m: float | None = None) -> None:
+    """Write a pose file atomically (with the body's stature, m, when given)."""
+    write_text(path, json.dumps(poses_to_json(poses, height_m), indent=1) + "\n")
+
+
+def pose_file_height(path: str | os.PathLike) -> float | None:
+    """The ``height_m`` a pose file gives (m, checked to lie in 0.5-2.5), or None."""
+    p = Path(path)
+    doc = load_json(p)
+    if not isinstance(doc, dict) or doc.get("height_m") is None:
+        return None
+    h = _number(doc["height_m"], f"{p}: height_m")
+    if not 0.5 <= h <= 2.5:
+        raise InputError(f"{p}: height_m must be a stature in metres (0.5-2.5), got {h}")
+    return h
 
 
 def poses_from_motion(qpos: np.ndarray, frames: np.ndarray, fps: float | None = None) -> PoseSet:

@@ -69,8 +69,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--direction-weight", type=float, default=d.landmark_direction_weight,
                    help="weight of the 3D landmarks' bone directions (default "
                    f"{d.landmark_direction_weight:g})")  # fmt: skip
-    p.add_argument("--height", type=float, default=1.75,
-                   help="the person's stature in m (default 1.75; as given to keyframes)")  # fmt: skip
+    p.add_argument("--height", type=float,
+                   help="the person's stature in m (default: the keyframe file's height_m, "
+                   "else 1.75)")  # fmt: skip
     p.add_argument(
         "--report", help="write a JSON report: per level and link, cost before and after"
     )
@@ -87,7 +88,7 @@ def run(args: argparse.Namespace) -> int:
     from bodymodel.fileio import check_output_path, write_text
     from bodymodel.motion import Motion
     from bodymodel.motion_files import save_motion_npz
-    from bodymodel.poses import load_poses
+    from bodymodel.poses import load_poses, pose_file_height
     from estimation.keyframes import local_frames, validate_keyframes
     from estimation.optimizer import EstimateSettings, estimate_motion
     from estimation.video import VideoReader
@@ -135,9 +136,12 @@ def run(args: argparse.Namespace) -> int:
         full = camera.scaled(1.0 / args.scale) if args.scale != 1.0 else camera
         targets, masks = targets_and_masks(lm, full, camera, rng.start, rng.stop,
                                            settings.landmark_sigma)  # fmt: skip
-    if not 0.5 <= args.height <= 2.5:
-        raise InputError(f"--height must be a stature in metres (0.5-2.5), got {args.height}")
-    body = get_body(BodyParams(height_m=args.height))
+    height = args.height
+    if height is None:
+        height = pose_file_height(args.keyframes) or 1.75
+    if not 0.5 <= height <= 2.5:
+        raise InputError(f"--height must be a stature in metres (0.5-2.5), got {height:g}")
+    body = get_body(BodyParams(height_m=height))
     res = estimate_motion(body, camera, frames, local_frames(poses, rng), poses.qpos, fps, settings,
                           progress=not args.quiet, landmarks=targets, person_masks=masks,
                           key_weights=poses.weights)  # fmt: skip

@@ -31,8 +31,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     which.add_argument("--frames", help="keyframes at these frames, e.g. 0,12,40")
     which.add_argument("--auto", type=int, metavar="N",
                        help="N characteristic frames: the extremes of the motion")  # fmt: skip
-    p.add_argument("--height", type=float, default=1.75,
-                   help="the person's stature in m (default 1.75; give estimate the same)")  # fmt: skip
+    p.add_argument("--height", default="1.75",
+                   help="the person's stature in m (default 1.75), or 'floor' with a calibrated "
+                   "camera whose world has z up and the floor at z = 0: the stature that puts "
+                   "the feet on the floor; written to the keyframe file for estimate")  # fmt: skip
     p.add_argument("--out", required=True, help="output keyframe file (.json)")
     p.add_argument("--force", action="store_true", help="overwrite existing output files")
 
@@ -63,7 +65,17 @@ def run(args: argparse.Namespace) -> int:
     from estimation.keyframe_fit import FITTED_KEY_WEIGHT, fit_keyframes
     from estimation.landmarks import load_landmarks
     from estimation.sides import landmarks_with_consistent_sides
+    from estimation.stature import floor_scale, scaled_poses
     from hitogata.cli_util import refuse_overwrite
+
+    floor = args.height.strip().lower() == "floor"
+    if floor and args.camera_out:
+        raise InputError("--height floor needs a calibrated camera (--camera): a guessed "
+                         "camera's floor is where the feet are, so it cannot tell the stature")  # fmt: skip
+    try:
+        height = 1.75 if floor else float(args.height)
+    except ValueError:
+        raise InputError(f"--height must be metres or 'floor', got {args.height!r}") from None
 
     out = check_output_path(args.out, (".json",))
     refuse_overwrite(out, args.force)
@@ -91,14 +103,23 @@ def run(args: argparse.Namespace) -> int:
         frames = listed_keyframes(lm.detected, _frame_list(args.frames))
     else:
         frames = auto_keyframes(lm.landmarks, lm.confidence, lm.detected, args.auto)
-    if not 0.5 <= args.height <= 2.5:
-        raise InputError(f"--height must be a stature in metres (0.5-2.5), got {args.height}")
-    body = get_body(BodyParams(height_m=args.height))
+    if not 0.5 <= height <= 2.5:
+        raise InputError(f"--height must be a stature in metres (0.5-2.5), got {height:g}")
+    body = get_body(BodyParams(height_m=height))
     pixels = undistort_pixels(camera, lm.landmarks[frames])
     t0 = time.perf_counter()
     fit = fit_keyframes(body, camera, pixels, lm.confidence[frames], lm.world[frames])
     sec = (time.perf_counter() - t0) / len(frames)
     qpos = fit.qpos
+    if floor:
+        scale = floor_scale(camera, body, qpos)
+        if not 0.5 <= height * scale <= 2.5:
+            raise InputError(f"--height floor: the feet on the floor make the person "
+                             f"{height * scale:.2f} m tall; give the stature in metres")  # fmt: skip
+        height *= scale
+        qpos = scaled_poses(camera, qpos, scale)
+        print(f"stature from the floor: {height:.2f} m (the feet on z = 0; written to {out} "
+              "for hitogata estimate)")  # fmt: skip
     if cam_out is not None:
         camera, qpos = level_on_floor(camera, body, qpos)
         camera.save(cam_out)
@@ -108,7 +129,7 @@ def run(args: argparse.Namespace) -> int:
     # fitted poses are starts a few degrees off, not an animator's exact poses: the
     # estimate frees keyframes of weight below 1 (set one's weight to 1 to hold it)
     save_poses(out, PoseSet(frames, qpos, np.ones(len(frames), bool),
-                            np.full(len(frames), FITTED_KEY_WEIGHT), lm.fps))  # fmt: skip
+                            np.full(len(frames), FITTED_KEY_WEIGHT), lm.fps), height)  # fmt: skip
     worst = int(np.argmax(fit.reprojection_px))
     print(f"wrote {out}: {len(frames)} keyframes at frames {', '.join(map(str, frames))}; "
           f"median reprojection {np.median(fit.reprojection_px):.1f} px (worst "

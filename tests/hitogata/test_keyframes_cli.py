@@ -11,7 +11,7 @@ import pytest
 from bodymodel.body import get_body
 from bodymodel.calibration import pick_camera, read_calibration
 from bodymodel.camera import Camera, camera_attitude
-from bodymodel.poses import load_poses
+from bodymodel.poses import load_poses, pose_file_height
 from estimation.keyframe_fit import POINT_NAMES, _Points
 from hitogata.cli import main
 
@@ -55,6 +55,27 @@ def test_keyframes_in_the_lab_camera(inputs: dict, capsys: pytest.CaptureFixture
     assert np.all(np.linalg.norm(keys.qpos[:, :2], axis=1) < 3.0)
 
 
+def test_the_stature_from_the_floor(inputs: dict, capsys: pytest.CaptureFixture) -> None:
+    """``--height floor`` in the lab's calibrated world (z up, floor z = 0): the person
+    comes out shorter than the default 1.75 m and nearer the camera, the lowest ankles
+    at the body's ankle height; the file carries the stature for estimate."""
+    out = inputs["dir"] / "keys_floor.json"
+    assert main(["keyframes", str(CAM01), "--landmarks", str(inputs["landmarks"]), "--camera",
+                 str(inputs["camera"]), "--auto", "5", "--height", "floor", "--out",
+                 str(out)]) == 0  # fmt: skip
+    said = capsys.readouterr().out
+    height = float(said.split("stature from the floor: ")[1].split(" m")[0])
+    assert 1.5 < height < 1.75, said
+    assert pose_file_height(out) == pytest.approx(height, abs=0.005)
+    from bodymodel.anthropometry import BodyParams
+
+    body = get_body(BodyParams(height_m=pose_file_height(out)))
+    pts = _Points(body)
+    i = [POINT_NAMES.index("ankle_l"), POINT_NAMES.index("ankle_r")]
+    lowest = np.sort(np.stack([pts(q)[i] for q in load_poses(out).qpos])[..., 2].min(1))
+    assert lowest[0] == pytest.approx(body.geometry.ankle_height, abs=1e-6)
+
+
 def test_keyframes_with_a_guessed_camera(inputs: dict, capsys: pytest.CaptureFixture) -> None:
     out, cam_out = inputs["dir"] / "keys_guess.json", inputs["dir"] / "guess.json"
     assert main(["keyframes", str(CAM01), "--landmarks", str(inputs["landmarks"]),
@@ -88,6 +109,10 @@ def test_keyframe_errors_are_one_line(inputs: dict, tmp_path: Path,
          "--auto needs at least 2 keyframes"),
         ([str(CAM01), "--landmarks", lm, "--camera", cam, "--frames", "0,x"],
          "--frames must be comma-separated frame numbers"),
+        ([str(CAM01), "--landmarks", lm, "--camera-out", str(tmp_path / "c.json"), "--every",
+          "10", "--height", "floor"], "--height floor needs a calibrated camera"),
+        ([str(CAM01), "--landmarks", lm, "--camera", cam, "--every", "10", "--height", "tall"],
+         "--height must be metres or 'floor'"),
     ]  # fmt: skip
     for argv, message in cases:
         assert main(["keyframes", *argv, "--out", str(out)]) == 2
