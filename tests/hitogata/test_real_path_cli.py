@@ -11,6 +11,7 @@ import pytest
 from bodymodel.body import get_body
 from bodymodel.camera import Camera
 from bodymodel.motion_files import load_motion
+from bodymodel.poses import pose_file_height
 from estimation.keyframe_fit import POINT_NAMES, _Points
 from estimation.landmarks import load_landmarks
 from hitogata.cli import main
@@ -34,7 +35,8 @@ def real(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     assert main(["camera", "--from", str(CALIB), "--name", "cam01", "--scale", "0.5", "--out",
                  str(files["cam"])]) == 0  # fmt: skip
     assert main(["keyframes", str(VIDEO), "--landmarks", str(files["lm"]), "--camera",
-                 str(files["cam"]), "--auto", "4", "--out", str(files["keys"])]) == 0  # fmt: skip
+                 str(files["cam"]), "--auto", "4", "--height", "floor", "--out",
+                 str(files["keys"])]) == 0  # fmt: skip
     return files
 
 
@@ -44,9 +46,12 @@ def test_estimate_follows_the_landmarks(real: dict, capsys: pytest.CaptureFixtur
                  str(real["cam"]), "--landmarks", str(real["lm"]), "--out", str(out), *FAST]) == 0  # fmt: skip
     capsys.readouterr()
     motion = load_motion(out)
+    # the stature the keyframes found on the floor is the body the motion is for
+    assert motion.body.height_m == pytest.approx(pose_file_height(real["keys"]))
+    assert 1.5 < motion.body.height_m < 1.75
     lm = load_landmarks(real["lm"])
     cam = Camera.load(real["cam"])
-    pts = _Points(get_body())
+    pts = _Points(get_body(motion.body))
     joints = [POINT_NAMES.index(n) for n in ("elbow_l", "elbow_r", "knee_l", "knee_r")]
     mp_idx = [13, 14, 25, 26]
     uv = np.stack([cam.project(pts(q)[joints])[0] for q in np.asarray(motion.qpos)])
