@@ -188,9 +188,9 @@ def run_view(view: str, data: Path, auto: int | str, scale: float, max_px: float
     t["keyframes_s_per_key"] = (time.perf_counter() - t0) / len(keys)
     key_qpos = fit.qpos
     if height == "floor":  # as hitogata keyframes --height floor
-        scale = floor_scale(cam, body, key_qpos)
-        body = get_body(BodyParams(height_m=body.params.height_m * scale))
-        key_qpos = scaled_poses(cam, key_qpos, scale)
+        taller = floor_scale(cam, body, key_qpos)
+        body = get_body(BodyParams(height_m=body.params.height_m * taller))
+        key_qpos = scaled_poses(cam, key_qpos, taller)
     else:
         body = get_body(BodyParams(height_m=float(height)))
         key_qpos = scaled_poses(cam, key_qpos, float(height) / 1.75)
