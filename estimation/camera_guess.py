@@ -42,6 +42,15 @@ def guess_camera(width: int, height: int, focal_px: float | None = None) -> Came
     return Camera(width, height, f, f, (width - 1) / 2.0, (height - 1) / 2.0, rot, np.zeros(3))
 
 
+def trunk_axis(points: np.ndarray) -> np.ndarray:
+    """(3,) the unit mean trunk axis (hips to shoulders) of (K, 13, 3) body points."""
+    from estimation.keyframe_fit import POINT_NAMES
+
+    i = [POINT_NAMES.index(n) for n in ("shoulder_l", "shoulder_r", "hip_l", "hip_r")]
+    up = (points[:, i[0]] + points[:, i[1]] - points[:, i[2]] - points[:, i[3]]).sum(0)
+    return up / max(float(np.linalg.norm(up)), 1e-12)
+
+
 def body_up(body: Body, qpos: np.ndarray) -> np.ndarray:
     """(3,) unit up direction of the world the poses say: the ankles' plane when the
     lowest ankles of at least three keyframes span one within 30 degrees of the trunks'
@@ -51,17 +60,12 @@ def body_up(body: Body, qpos: np.ndarray) -> np.ndarray:
         body: the body.
         qpos: (K, 37) poses.
     """
-    from estimation.keyframe_fit import POINT_NAMES, _Points
+    from estimation.keyframe_fit import POINT_NAMES, body_points
 
-    pts = _Points(body)
-    p = np.stack([pts(q) for q in np.atleast_2d(qpos)])
-    i = {n: POINT_NAMES.index(n) for n in ("hip_l", "hip_r", "shoulder_l", "shoulder_r",
-                                             "ankle_l", "ankle_r")}  # fmt: skip
-    trunk = p[:, i["shoulder_l"]] + p[:, i["shoulder_r"]] - p[:, i["hip_l"]] - p[:, i["hip_r"]]
-    up = trunk.sum(0)
-    up /= np.linalg.norm(up)
+    p = body_points(body, qpos)
+    up = trunk_axis(p)
     if len(p) >= 3:
-        ankles = p[:, [i["ankle_l"], i["ankle_r"]]]
+        ankles = p[:, [POINT_NAMES.index("ankle_l"), POINT_NAMES.index("ankle_r")]]
         lowest = ankles[np.arange(len(p)), np.argmin(ankles @ up, axis=1)]
         centred = lowest - lowest.mean(0)
         _, sv, vt = np.linalg.svd(centred)
@@ -82,7 +86,7 @@ def level_on_floor(camera: Camera, body: Body, qpos: np.ndarray) -> tuple[Camera
     Returns:
         ``(camera, qpos)`` in the new world: the same image, the body upright on z = 0.
     """
-    from estimation.keyframe_fit import POINT_NAMES, _Points
+    from estimation.keyframe_fit import POINT_NAMES, body_points
 
     q = np.array(np.atleast_2d(qpos), dtype=np.float64)
     up = body_up(body, q)
@@ -90,9 +94,7 @@ def level_on_floor(camera: Camera, body: Body, qpos: np.ndarray) -> tuple[Camera
     r = turn.as_matrix()
     q[:, 0:3] = q[:, 0:3] @ r.T
     q[:, 3:7] = (turn * Rotation.from_quat(q[:, 3:7], scalar_first=True)).as_quat(scalar_first=True)
-    pts = _Points(body)
-    ankles = np.stack([pts(x)[[POINT_NAMES.index("ankle_l"), POINT_NAMES.index("ankle_r")]]
-                       for x in q])  # fmt: skip
+    ankles = body_points(body, q)[:, [POINT_NAMES.index("ankle_l"), POINT_NAMES.index("ankle_r")]]
     lift = body.geometry.ankle_height - ankles[..., 2].min()
     q[:, 2] += lift
     cam = replace(camera, rotation=r @ camera.rotation,

@@ -160,6 +160,29 @@ def landmark_targets(landmarks: np.ndarray, confidence: np.ndarray
     return targets, conf
 
 
+def bone_directions(world: np.ndarray, conf: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Unit directions of ``BONES`` from 3D landmarks and their weights.
+
+    Args:
+        world: (..., 33, 3) the model's 3D landmarks (m, camera axes; NaN where missing).
+        conf: (..., 13) the body points' confidences (0: not used).
+
+    Returns:
+        ``(directions, weight)``: (..., B, 3) unit vectors (0 where missing) and (..., B)
+        the square root of the least confidence of each bone's two ends (0 where missing).
+    """
+    pts, _ = landmark_targets(world, np.ones(np.shape(world)[:-1]))
+    a = np.array([POINT_NAMES.index(i) for i, _ in BONES])
+    b = np.array([POINT_NAMES.index(j) for _, j in BONES])
+    vec = pts[..., b, :] - pts[..., a, :]
+    norm = np.linalg.norm(vec, axis=-1, keepdims=True)
+    ok = np.isfinite(vec).all(-1) & (norm[..., 0] > 1e-6)
+    dirs = np.where(ok[..., None], vec / np.where(ok[..., None], norm, 1.0), 0.0)
+    c = np.asarray(conf, dtype=np.float64)
+    weight = np.where(ok, np.sqrt(np.minimum(c[..., a], c[..., b])), 0.0)
+    return dirs, weight
+
+
 def point_offsets(body: Body) -> tuple[np.ndarray, np.ndarray]:
     """Where the body points sit: ``(links, offsets)``, (13,) each.
 
@@ -190,6 +213,12 @@ class _Points:
         pos = self.data.xpos[self.ids]
         z = self.data.xmat[self.ids].reshape(-1, 3, 3)[:, :, 2]
         return pos + self.offset[:, None] * z
+
+
+def body_points(body: Body, qpos: np.ndarray) -> np.ndarray:
+    """(K, 13, 3) world positions (m) of ``POINT_NAMES`` at (K, 37) poses (or one (37,))."""
+    pts = _Points(body)
+    return np.stack([pts(q) for q in np.atleast_2d(qpos)])
 
 
 def _hinge_bounds() -> tuple[np.ndarray, np.ndarray]:
@@ -272,12 +301,8 @@ def fit_pose(body: Body, camera: Camera, landmarks: np.ndarray, confidence: np.n
     dirs, dir_w, wt = None, None, None
     if world is not None:
         wt, wc = landmark_targets(world, confidence)
-        vec = np.array([wt[POINT_NAMES.index(b)] - wt[POINT_NAMES.index(a)] for a, b in BONES])
-        norm = np.linalg.norm(vec, axis=1, keepdims=True)
-        ok = np.isfinite(vec).all(1) & (norm[:, 0] > 1e-6)
-        dirs = np.where(ok[:, None], vec / np.where(norm > 0, norm, 1.0), 0.0)
-        dir_w = s.direction_weight * ok * np.sqrt(np.array(
-            [min(wc[POINT_NAMES.index(a)], wc[POINT_NAMES.index(b)]) for a, b in BONES]))  # fmt: skip
+        dirs, dir_w = bone_directions(world, wc)
+        dir_w = s.direction_weight * dir_w
     points = _Points(body)
     lo_h, hi_h = _hinge_bounds()
     pair = np.array([[POINT_NAMES.index(a), POINT_NAMES.index(b)] for a, b in BONES])
@@ -371,4 +396,5 @@ def fit_keyframes(body: Body, camera: Camera, landmarks: np.ndarray, confidence:
 
 
 __all__ = ["BODY_POINTS", "LINK_NAMES", "POINT_NAMES", "FitResult", "FitSettings",
-           "fit_keyframes", "fit_pose", "landmark_targets", "point_offsets"]  # fmt: skip
+           "body_points", "bone_directions", "fit_keyframes", "fit_pose", "landmark_targets",
+           "point_offsets"]  # fmt: skip

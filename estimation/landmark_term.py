@@ -40,7 +40,13 @@ from bodymodel.calibration import undistort_maps, undistort_pixels
 from bodymodel.camera import Camera
 from bodymodel.errors import InputError
 from bodymodel.skeleton import LINK_NAMES
-from estimation.keyframe_fit import BONES, POINT_NAMES, landmark_targets, point_offsets
+from estimation.keyframe_fit import (
+    BONES,
+    POINT_NAMES,
+    bone_directions,
+    landmark_targets,
+    point_offsets,
+)
 
 if TYPE_CHECKING:
     from estimation.landmarks import Landmarks
@@ -120,28 +126,6 @@ class LandmarkTargets:
         if not sigma > 0:
             raise InputError(f"landmark_sigma must be > 0, got {sigma}")
         return cls(px, np.sqrt(conf), float(sigma * np.median(spread)), dirs, dir_w)
-
-
-def bone_directions(world: np.ndarray, conf: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Unit directions of ``BONES`` from 3D landmarks and their weights.
-
-    Args:
-        world: (F, 33, 3) the model's 3D landmarks (m, camera axes; NaN where missing).
-        conf: (F, 13) the body points' confidences (0: not used).
-
-    Returns:
-        ``(directions, weight)``: (F, B, 3) unit vectors (0 where missing) and (F, B)
-        the square root of the least confidence of each bone's two ends.
-    """
-    pts, _ = landmark_targets(world, np.ones(world.shape[:-1]))
-    a = np.array([POINT_NAMES.index(i) for i, _ in BONES])
-    b = np.array([POINT_NAMES.index(j) for _, j in BONES])
-    vec = pts[:, b] - pts[:, a]
-    norm = np.linalg.norm(vec, axis=-1, keepdims=True)
-    ok = np.isfinite(vec).all(-1) & (norm[..., 0] > 1e-6)
-    dirs = np.where(ok[..., None], vec / np.where(ok[..., None], norm, 1.0), 0.0)
-    weight = np.where(ok, np.sqrt(np.minimum(conf[:, a], conf[:, b])), 0.0)
-    return dirs, weight
 
 
 def targets_and_masks(lm: Landmarks, source_camera: Camera, camera: Camera, start: int,

@@ -100,12 +100,10 @@ class LinkProblem:
         self.frames = np.arange(n_frames)
         free = spline.free_rows.copy()
         # the trust in each knot's keyframe value: below 1 it is free (a fitted pose)
+        # (the spline's key knots are the keyframes, in order)
         knot_w = np.ones(len(spline.knots))
         if key_weights is not None:
-            at = np.searchsorted(np.asarray(key_frames, dtype=np.float64), spline.knots)
-            at = np.clip(at, 0, len(key_frames) - 1)
-            hit = spline.key & np.isclose(np.asarray(key_frames, dtype=np.float64)[at], spline.knots)
-            knot_w[hit] = np.asarray(key_weights, dtype=np.float64)[at[hit]]
+            knot_w[np.asarray(spline.key)] = key_weights
         if settings.free_keys:
             free[0::3] = True
         free[0::3] |= knot_w < 1.0

@@ -58,6 +58,16 @@ def _swap_index(pairs: tuple[tuple[int, int], ...]) -> tuple[np.ndarray, np.ndar
     return idx, swapped
 
 
+def _swap(frames: np.ndarray, pairs: tuple[tuple[int, int], ...],
+          arrays: tuple[np.ndarray, ...]) -> np.ndarray:  # fmt: skip
+    """Exchange the pairs' left and right entries of ``arrays`` (in place) in the
+    (F,) bool ``frames``; return ``frames``."""
+    idx, swp = _swap_index(pairs)
+    for a in arrays:
+        a[np.ix_(frames, idx)] = a[np.ix_(frames, swp)]
+    return frames
+
+
 def swap_states(landmarks: np.ndarray, pairs: tuple[tuple[int, int], ...], scale: np.ndarray,
                 swap_cost: float) -> np.ndarray:  # fmt: skip
     """(F,) bool: the frames whose pairs should be swapped back (Viterbi over the frames).
@@ -142,22 +152,14 @@ def consistent_sides(landmarks: np.ndarray, *others: np.ndarray, swap_cost: floa
     rest = [np.array(o) for o in others]
     swapped = {}
     if world is not None:
-        s = heading_states(world, swap_cost)
-        idx, swp = _swap_index(BODY_PAIRS)
-        for a in (lm, *rest):
-            a[np.ix_(s, idx)] = a[np.ix_(s, swp)]
-        swapped["body"] = s
+        swapped["body"] = _swap(heading_states(world, swap_cost), BODY_PAIRS, (lm, *rest))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)  # frames without the person
         mid = np.nanmean(lm[:, [11, 12]], 1) - np.nanmean(lm[:, [23, 24]], 1)
         trunk = np.linalg.norm(mid, axis=1)
         trunk = np.where(np.isfinite(trunk) & (trunk > 0), trunk, np.nanmedian(trunk))
     for name, pairs in GROUPS.items():
-        s = swap_states(lm, pairs, trunk, swap_cost)
-        idx, swp = _swap_index(pairs)
-        for a in (lm, *rest):
-            a[np.ix_(s, idx)] = a[np.ix_(s, swp)]
-        swapped[name] = s
+        swapped[name] = _swap(swap_states(lm, pairs, trunk, swap_cost), pairs, (lm, *rest))
     return lm, tuple(rest), swapped
 
 

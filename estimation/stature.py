@@ -38,14 +38,11 @@ def floor_scale(camera: Camera, body: Body, qpos: np.ndarray) -> float:
         InputError: when the body does not stand upright in the calibration's world (its
             z is not up), or the camera is not above the floor.
     """
-    from estimation.keyframe_fit import POINT_NAMES, _Points
+    from estimation.camera_guess import trunk_axis
+    from estimation.keyframe_fit import POINT_NAMES, body_points
 
-    pts = _Points(body)
-    p = np.stack([pts(q) for q in np.atleast_2d(qpos)])
-    i = {n: POINT_NAMES.index(n) for n in ("hip_l", "hip_r", "shoulder_l", "shoulder_r",
-                                             "ankle_l", "ankle_r")}  # fmt: skip
-    trunk = (p[:, i["shoulder_l"]] + p[:, i["shoulder_r"]] - p[:, i["hip_l"]] - p[:, i["hip_r"]])
-    up = trunk.sum(0) / max(float(np.linalg.norm(trunk.sum(0))), 1e-12)
+    p = body_points(body, qpos)
+    up = trunk_axis(p)
     if up[2] < np.cos(np.radians(45.0)):
         raise InputError("--height floor needs a calibration whose world has z up (the body "
                          f"leans {np.degrees(np.arccos(np.clip(up[2], -1, 1))):.0f} degrees "
@@ -54,7 +51,7 @@ def floor_scale(camera: Camera, body: Body, qpos: np.ndarray) -> float:
     if c_z <= 0.0:
         raise InputError(f"--height floor needs the camera above the floor z = 0 (it is at "
                          f"z = {c_z:.2f} m); give the stature in metres")  # fmt: skip
-    lowest = p[:, [i["ankle_l"], i["ankle_r"]], 2].min(1)
+    lowest = p[:, [POINT_NAMES.index("ankle_l"), POINT_NAMES.index("ankle_r")], 2].min(1)
     feet = np.sort(lowest)[: max(1, len(lowest) // 4)].mean()
     # an ankle at height a moves to c_z + s (a - c_z); it should be at s * ankle_height
     denom = c_z - feet + body.geometry.ankle_height

@@ -178,11 +178,10 @@ def synthetic_landmarks(camera: Camera, body: Body, qpos: np.ndarray, px: float 
         ``(landmarks, confidence)``: (F, 33, 2) pixels (NaN for the landmarks no body
         point stands for) and (F, 33) confidence (0.9 where there is a landmark).
     """
-    from estimation.keyframe_fit import BODY_POINTS, _Points
+    from estimation.keyframe_fit import BODY_POINTS, body_points
 
     rng = np.random.default_rng(seed)
-    pts = _Points(body)
-    uv, _ = camera.project(np.stack([pts(q) for q in np.asarray(qpos)]))
+    uv, _ = camera.project(body_points(body, qpos))
     n = len(uv)
     lm = np.full((n, 33, 2), np.nan)
     conf = np.zeros((n, 33))
@@ -215,11 +214,10 @@ def synthetic_world_landmarks(camera: Camera, body: Body, qpos: np.ndarray, metr
     Returns:
         (F, 33, 3) metres (NaN for the landmarks no body point stands for).
     """
-    from estimation.keyframe_fit import BODY_POINTS, POINT_NAMES, _Points
+    from estimation.keyframe_fit import BODY_POINTS, POINT_NAMES, body_points
 
     rng = np.random.default_rng(seed)
-    pts = _Points(body)
-    world = np.stack([pts(q) for q in np.asarray(qpos)]) @ camera.rotation  # camera axes
+    world = body_points(body, qpos) @ camera.rotation  # camera axes
     hips = [POINT_NAMES.index("hip_l"), POINT_NAMES.index("hip_r")]
     world -= world[:, hips].mean(1, keepdims=True)
     n = len(world)
