@@ -32,8 +32,6 @@ walk,run``) and reported on the others.
 from __future__ import annotations
 
 import argparse
-import functools
-import importlib.util
 import json
 import os
 import sys
@@ -44,6 +42,8 @@ import numpy as np
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 _HERE = Path(__file__).resolve().parent
+from sibling import benchmark  # noqa: E402 (before the folder leaves the path)
+
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 
 from estimation.evaluate import evaluate_qpos  # noqa: E402
@@ -54,16 +54,6 @@ from estimation.synth import synthetic_landmarks, synthetic_world_landmarks  # n
 CONDITIONS = ((1.0, 0.0, 0.0), (3.0, 0.0, 0.0), (6.0, 0.0, 0.0), (3.0, 0.1, 0.0),
               (3.0, 0.0, 0.05))  # fmt: skip
 """(px, outliers, swaps) of the default rows."""
-
-
-@functools.lru_cache(maxsize=1)
-def _estimation_benchmark():
-    """benchmarks/estimation.py, for its motions and variants (named like our package)."""
-    spec = importlib.util.spec_from_file_location("estimation_benchmark", _HERE / "estimation.py")
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = mod  # its dataclasses look themselves up there
-    spec.loader.exec_module(mod)
-    return mod
 
 
 def columns(weights: list[float], dweights: list[float]) -> list[tuple[str, float, float]]:
@@ -78,7 +68,7 @@ def columns(weights: list[float], dweights: list[float]) -> list[tuple[str, floa
 def run_row(spec: str, every: int, noise: float, cond: tuple[float, float, float],
             weights: list[float], seed: int, world_m: float | None = None,
             dweights: tuple[float, ...] = (0.0,)) -> dict:  # fmt: skip
-    c = _estimation_benchmark().synthetic_case(spec, every, noise, seed)
+    c = benchmark("estimation").synthetic_case(spec, every, noise, seed)
     body, cam, poses, res = c.body, c.camera, c.poses, c.synth
     frames, fps = c.frames, c.fps
     truth = np.asarray(c.motion.qpos)

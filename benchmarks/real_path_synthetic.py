@@ -26,8 +26,6 @@ error (mm, the 12 joints of the real benchmark) and its PA-MPJPE (per-frame simi
 from __future__ import annotations
 
 import argparse
-import functools
-import importlib.util
 import json
 import os
 import sys
@@ -38,10 +36,12 @@ import numpy as np
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 _HERE = Path(__file__).resolve().parent
+from sibling import benchmark  # noqa: E402 (before the folder leaves the path)
+
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 
 from estimation.auto_keyframes import auto_keyframes  # noqa: E402
-from estimation.keyframe_fit import FITTED_KEY_WEIGHT, _Points, fit_keyframes  # noqa: E402
+from estimation.keyframe_fit import FITTED_KEY_WEIGHT, body_points, fit_keyframes  # noqa: E402
 from estimation.landmark_term import LandmarkTargets  # noqa: E402
 from estimation.optimizer import EstimateSettings, estimate_motion  # noqa: E402
 from estimation.synth import synthetic_landmarks, synthetic_world_landmarks  # noqa: E402
@@ -54,22 +54,11 @@ VARIANTS = {
 """name: (EstimateSettings fields, weight of the fitted keyframes)."""
 
 
-@functools.cache
-def _module(name: str):
-    """A sibling benchmark script as a module (named apart from our packages)."""
-    spec = importlib.util.spec_from_file_location(f"{name}_benchmark", _HERE / f"{name}.py")
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = mod  # its dataclasses look themselves up there
-    spec.loader.exec_module(mod)
-    return mod
-
-
 def scores(qpos: np.ndarray, truth: np.ndarray, body) -> dict[str, float]:
     """Hinge error (deg), joint error and PA-MPJPE (mm) of (F, 37) poses against the truth."""
-    rv = _module("real_video")
-    pts = _Points(body)
-    a = np.stack([pts(q) for q in qpos])[:, rv._P]
-    b = np.stack([pts(q) for q in truth])[:, rv._P]
+    rv = benchmark("real_video")
+    a = body_points(body, qpos)[:, rv._P]
+    b = body_points(body, truth)[:, rv._P]
     hinge = np.degrees(np.abs(np.angle(np.exp(1j * (qpos[:, 7:] - truth[:, 7:])))))
     return {"hinge_deg": float(hinge.mean()),
             "mpjpe_mm": float(np.linalg.norm(a - b, axis=-1).mean() * 1e3),
@@ -77,7 +66,7 @@ def scores(qpos: np.ndarray, truth: np.ndarray, body) -> dict[str, float]:
 
 
 def run_row(spec: str, auto: int, px: float, world_m: float, seed: int) -> dict:
-    c = _module("estimation").synthetic_case(spec, 15, 0.0, seed)
+    c = benchmark("estimation").synthetic_case(spec, 15, 0.0, seed)
     body, cam, frames, fps = c.body, c.camera, c.frames, c.fps
     truth = np.asarray(c.motion.qpos)
     lm, conf = synthetic_landmarks(cam, body, truth, px, seed=seed + 11)

@@ -61,7 +61,7 @@ from estimation.auto_keyframes import auto_keyframes, every_keyframes  # noqa: E
 from estimation.keyframe_fit import (  # noqa: E402
     FITTED_KEY_WEIGHT,
     POINT_NAMES,
-    _Points,
+    body_points,
     fit_keyframes,
 )
 from estimation.landmark_term import targets_and_masks  # noqa: E402
@@ -210,9 +210,8 @@ def run_view(view: str, data: Path, auto: int | str, scale: float, max_px: float
     est = estimate_motion(body, small, frames, keys, key_qpos, fps, settings, landmarks=targets,
                           person_masks=masks, key_weights=key_w)  # fmt: skip
     t["estimate_s_per_frame"] = (time.perf_counter() - t0) / lm.n_frames
-    pts = _Points(body)
-    ours = np.stack([pts(q) for q in est.qpos])[:, _P]
-    spline = np.stack([pts(q) for q in est.spline_qpos])[:, _P]
+    ours = body_points(body, est.qpos)[:, _P]
+    spline = body_points(body, est.spline_qpos)[:, _P]
     # the peer: the model's world landmarks (camera axes, hips at 0) turned to the world,
     # as the model gave them and with the left/right fix the estimate's input had
     def placed(world: np.ndarray) -> np.ndarray:

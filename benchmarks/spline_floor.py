@@ -14,26 +14,18 @@ no image term can bring the estimate. No video is rendered.
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import sys
 from pathlib import Path
 
 import numpy as np
 
 _HERE = Path(__file__).resolve().parent
+from sibling import benchmark  # noqa: E402 (before the folder leaves the path)
+
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 
 from estimation.splines import MotionSpline  # noqa: E402
 from estimation.synth import keyframe_numbers, noisy_keyframes  # noqa: E402
-
-
-def _estimation_benchmark():
-    """benchmarks/estimation.py, for its motions and variants (named like our package)."""
-    spec = importlib.util.spec_from_file_location("estimation_benchmark", _HERE / "estimation.py")
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = mod  # its dataclasses look themselves up there
-    spec.loader.exec_module(mod)
-    return mod
 
 
 def floor(motion_qpos: np.ndarray, keys: np.ndarray, key_qpos: np.ndarray,
@@ -61,7 +53,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--noise", default="0,3")
     ap.add_argument("--seed", type=int, default=1)
     args = ap.parse_args(argv)
-    bench = _estimation_benchmark()
+    bench = benchmark("estimation")
     print("| motion | every | noise | spline deg | best with keys fixed deg | ratio |")
     print("|---|---|---|---|---|---|")
     held = []
