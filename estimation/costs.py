@@ -112,3 +112,25 @@ def reference_frames(
     a, b = keys[i], keys[i + 1]
     w = np.clip((f - a) / np.maximum(b - a, 1), 0.0, 1.0)
     return a, b, w
+
+
+def robust_residuals(r: np.ndarray, c: float) -> np.ndarray:
+    """Residuals whose squares are the pseudo-Huber loss of ``r`` at scale ``c``.
+
+    ``rho(r)^2 = 2 c^2 (sqrt(1 + (r/c)^2) - 1)``: ``r^2`` for ``|r| << c``, growing as
+    ``2 c |r|`` beyond, so a luminance sample that lands on another surface (a template
+    lifted at a noisy keyframe pose, an occluder the cache misses) pulls like a
+    distance, not like its square.
+    """
+    u = r / c
+    return np.sign(r) * c * np.sqrt(2.0 * (np.sqrt(1.0 + u * u) - 1.0))
+
+
+def robust_slope(r: np.ndarray, c: float) -> np.ndarray:
+    """d rho / d r of :func:`robust_residuals` (1 at 0)."""
+    u = r / c
+    s = np.sqrt(1.0 + u * u)
+    rho = np.sqrt(2.0 * (s - 1.0))  # rho / c, >= 0
+    with np.errstate(invalid="ignore", divide="ignore"):
+        out = np.abs(u) / (rho * s)
+    return np.where(rho > 1e-6, out, 1.0)

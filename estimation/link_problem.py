@@ -36,6 +36,8 @@ from bodymodel.dynamics import LINK_DOFS
 from bodymodel.kinematics import link_poses
 from bodymodel.skeleton import LINK_NAMES, LINKS
 from estimation import costs
+from estimation.costs import robust_residuals, robust_slope
+from estimation.cover_term import CoverTargets, cover_residuals, cover_targets, sample_gap_px
 from estimation.landmark_term import (
     direction_errors,
     link_bones,
@@ -51,6 +53,8 @@ from estimation.splines import MotionSpline, continuous_quaternions
 from estimation.video_terms import VideoTerms
 
 _SIL_CAP_PX = 5.0
+_LUMINANCE_BLOCKS = ("vals", "region")
+_COVER_SAMPLES = 160  # surface samples the cover term measures against
 _TRUNK = [LINK_NAMES.index(n) for n in ("pelvis", "torso", "head")]
 
 
@@ -196,6 +200,7 @@ class LinkProblem:
             vis[:, cols] = v
             weight[:, cols] = frac[:, None]
         self.vis, self.facing, self.vis_weight = vis, facing, weight
+        self._cover_setup(terms, settings, wp, link)
         a, b, wb = costs.reference_frames(n_frames, key_frames)
         self.ref_a, self.ref_b, self.w_b = a, b, wb
         self.torque_on = (
@@ -212,6 +217,13 @@ class LinkProblem:
         self.lum_scale = 1.0
         self.tau_scale = 1.0
         v0 = self._values(self.x0)
+        self.lum_c = 0.0
+        if settings.luminance_robust > 0:  # the loss' scale: the start's spread
+            q0 = self._quantities(v0)
+            raw = np.concatenate([self._raw_residuals(b, q0) for b in self.lum_blocks])
+            raw = np.abs(raw[raw != 0])
+            if len(raw):
+                self.lum_c = float(settings.luminance_robust * 1.4826 * np.median(raw))
         lum0 = self._lum_residuals(self._quantities(v0))
         self.lum_scale = float(np.sqrt(settings.beta / max(float(lum0 @ lum0), 1e-12)))
         if self.torque_on:
@@ -226,6 +238,30 @@ class LinkProblem:
                            knot_w)  # fmt: skip
         self.prior_w, self.stiffness, self.narrow = pw.weights, pw.stiffness, pw.narrow
         self.depth_w = float(np.sqrt(settings.depth_prior / nr) / 0.02) if link == 0 else 0.0
+
+    def _cover_setup(self, terms: VideoTerms, settings: EstimateSettings, wp: np.ndarray,
+                     link: int) -> None:  # fmt: skip
+        """The cover block (:mod:`estimation.cover_term`), or None when it is off."""
+        self.cover: CoverTargets | None = None
+        self.cover_block = None
+        if settings.cover <= 0 or terms.cache.mask is None:
+            return
+        rng = np.random.default_rng(settings.seed + 104729 * link)
+        self.cover = cover_targets(terms.fg, terms.cache.mask, self.sub, 3 * self.sil_cap,
+                                   settings.cover_pixels, rng)  # fmt: skip
+        if self.cover.total <= 0:
+            self.cover = None
+            return
+        # a subset of the samples is dense enough to say where the link's image is
+        n_s = wp.shape[1]
+        self.cover_cols = (np.sort(rng.choice(n_s, _COVER_SAMPLES, replace=False))
+                           if n_s > _COVER_SAMPLES else np.arange(n_s))  # fmt: skip
+        uv, _ = terms.camera.project(wp[:, self.cover_cols])
+        self.cover_gap = sample_gap_px(np.nan_to_num(uv, nan=-1e3), self.cover)
+        n_f, n_m = self.cover.weight.shape
+        coef = np.sqrt(settings.cover * self.cover.weight / self.cover.total).ravel()
+        self.cover_block = ("cover", coef, [(1.0, np.repeat(np.arange(n_f), n_m),
+                                             np.tile(np.arange(n_m), n_f))])  # fmt: skip
 
     def _landmarks_setup(self, terms: VideoTerms, settings: EstimateSettings, pos: np.ndarray,
                          rot: np.ndarray, link: int) -> None:  # fmt: skip
@@ -256,6 +292,8 @@ class LinkProblem:
     def _blocks(self) -> list[tuple[tuple, float]]:
         """The image blocks with their scales, in the order of the residuals."""
         out = [(b, self.lum_scale) for b in self.lum_blocks] + [(self.sil_block, self.sil_w)]
+        if self.cover_block is not None:
+            out.append((self.cover_block, 1.0))
         if self.lmk_block is not None:
             out.append((self.lmk_block, 1.0))
         if self.dir_block is not None:
@@ -306,6 +344,9 @@ class LinkProblem:
         uv = np.nan_to_num(uv, nan=-1e3)
         out = {"vals": sample_pixels(self.images, uv),
                "sil": np.minimum(self.t.silhouette_distance(uv) / self.sil_cap, 1.0)}  # fmt: skip
+        if self.cover_block is not None:
+            out["cover"] = cover_residuals(uv[:, self.cover_cols], self.cover, self.cover_gap,
+                                           self.sil_cap)  # fmt: skip
         if self.lmk_block is not None:
             rot_k, pos_k = poses[self.link]
             world = np.einsum("fij,fnj->fni", rot_k, self.lmk_local) + pos_k[:, None, :]
@@ -349,12 +390,19 @@ class LinkProblem:
         self.sil_block = ("sil", self.facing.ravel().astype(float), [(1.0, f_all, n_all)])
 
     @staticmethod
-    def _block_residuals(block: tuple, q: dict[str, np.ndarray]) -> np.ndarray:
+    def _raw_residuals(block: tuple, q: dict[str, np.ndarray]) -> np.ndarray:
         name, coef, terms = block
         acc = np.zeros(len(coef))
         for sign, fr, col in terms:
             acc += sign * q[name][fr, col]
         return coef * acc
+
+    def _block_residuals(self, block: tuple, q: dict[str, np.ndarray]) -> np.ndarray:
+        """A block's residuals; the luminance ones through the robust loss when it is on."""
+        r = self._raw_residuals(block, q)
+        if self.lum_c > 0 and block[0] in _LUMINANCE_BLOCKS:
+            return robust_residuals(r, self.lum_c)
+        return r
 
     def _lum_residuals(self, q: dict[str, np.ndarray]) -> np.ndarray:
         return self.lum_scale * np.concatenate(
@@ -380,11 +428,8 @@ class LinkProblem:
         """The residual vector of this link's objective at control values ``x``."""
         values = self._values(x)
         q = self._quantities(values)
-        parts = [self._lum_residuals(q), self.sil_w * self._block_residuals(self.sil_block, q)]
-        if self.lmk_block is not None:
-            parts.append(self._block_residuals(self.lmk_block, q))
-        if self.dir_block is not None:
-            parts.append(self._block_residuals(self.dir_block, q))
+        # the image blocks in the Jacobian's order
+        parts = [scale * self._block_residuals(b, q) for b, scale in self._blocks()]
         if self.torque_on:
             parts.append(self.tau_scale * self._torque_values(values).ravel())
         parts.append(self.prior_w * (x - self.xs))
@@ -419,6 +464,8 @@ class LinkProblem:
         def add_block(block: tuple, scale: float) -> int:
             name, coef, terms = block
             r_idx = np.arange(len(coef))
+            if self.lum_c > 0 and name in _LUMINANCE_BLOCKS:  # the robust loss' slope
+                coef = coef * robust_slope(self._raw_residuals(block, q0), self.lum_c)
             for sign, fr, col in terms:
                 w = self.nz_w[fr]
                 ctrl = self.nz_rows[fr]
@@ -485,6 +532,9 @@ class LinkProblem:
         lum = self._lum_residuals(q)
         sil = self.sil_w * self._block_residuals(self.sil_block, q)
         out = {"luminance": float(lum @ lum), "silhouette": float(sil @ sil)}
+        if self.cover_block is not None:
+            c = self._block_residuals(self.cover_block, q)
+            out["cover"] = float(c @ c)
         if self.lmk_block is not None:
             lmk = self._block_residuals(self.lmk_block, q)
             out["landmarks"] = float(lmk @ lmk)
@@ -512,7 +562,8 @@ class LinkProblem:
         for block, scale in self._blocks():
             r = scale * self._block_residuals(block, q)
             frames, cols = block[2][0][1], block[2][0][2]
-            if owner is not None and block is not self.lmk_block and block is not self.dir_block:
+            per_sample = block[0] in ("vals", "sil", "region")
+            if owner is not None and per_sample:
                 r = r * (self.owner[cols] == owner)
             out += np.bincount(frames, weights=r * r, minlength=self.n_frames)
         if torque and self.torque_on:

@@ -160,6 +160,8 @@ def _refine(run: _Run, s: EstimateSettings, fps: float, reports: list[LinkReport
         for level in range(4):
             run.terms.cache.update(run.ms.qpos(frames))
             for name in links_at_level(level):
+                if name in s.spline_links:
+                    continue  # keeps its spline
                 t0 = time.perf_counter()
                 li = LINK_NAMES.index(name)
                 prob, x, c0, c1, nfev = _solve_link(run, s, li, fps)

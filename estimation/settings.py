@@ -17,6 +17,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from bodymodel.errors import InputError
+from bodymodel.skeleton import LINK_NAMES
 from estimation import costs
 from estimation.self_check import TRUST_WEIGHTS, TRUST_Z, SelfCheck
 
@@ -40,6 +41,15 @@ class EstimateSettings:
         beta: weight of the luminance term (its share at the start).
         silhouette: weight of the silhouette term (cost of a subtree entirely off the
             silhouette, in the units where the luminance term starts at ``beta``).
+        luminance_robust: the luminance residuals' robust loss (pseudo-Huber) at this
+            many robust standard deviations of the start's residuals; 0: plain squares.
+        spline_links: links that keep the spline (not refined): their image says too
+            little at the video sizes of the benchmark (README, "Which links the image
+            helps").
+        cover: weight of the cover term (:mod:`estimation.cover_term`: the person's
+            pixels a link should cover and does not pay their distance to it; the
+            silhouette's other side), in the silhouette's units; 0 leaves it out.
+        cover_pixels: the most silhouette pixels per frame the cover term draws.
         prior: strength of the sensitivity-weighted prior towards the spline.
         depth_prior: weight of the root depth prior (cost of a 2 cm mean depth drift).
         narrow_range_deg: hinges whose anatomical range is at most this wide (knee and
@@ -105,6 +115,10 @@ class EstimateSettings:
     alpha: float = 0.2
     beta: float = 1.0
     silhouette: float = 0.5
+    spline_links: tuple[str, ...] = ()
+    cover: float = 0.0
+    luminance_robust: float = 0.0
+    cover_pixels: int = 48
     prior: float = 0.5
     depth_prior: float = 1.0
     narrow_range_deg: float = 40.0
@@ -144,7 +158,7 @@ class EstimateSettings:
                 raise InputError(
                     f"{name} must be one of {', '.join(allowed)}, got {getattr(self, name)!r}"
                 )
-        for name in ("alpha", "beta", "silhouette", "prior", "depth_prior", "blur_px",
+        for name in ("alpha", "beta", "silhouette", "cover", "luminance_robust", "prior", "depth_prior", "blur_px",
                      "coarse_blur_px", "move_px", "search_deg", "search_root_deg",
                      "search_root_m", "search_smooth", "trust_z", "landmark_weight",
                      "landmark_direction_weight"):  # fmt: skip
@@ -155,6 +169,12 @@ class EstimateSettings:
         if 0.0 not in tw or not all(0.0 <= w <= 1.0 for w in tw):
             raise InputError(f"trust_weights must lie in 0..1 and include 0, got {tw}")
         object.__setattr__(self, "trust_weights", tw)
+        kept = tuple(str(n) for n in self.spline_links)
+        unknown = [n for n in kept if n not in LINK_NAMES]
+        if unknown:
+            raise InputError(f"spline_links: no link named {', '.join(unknown)} "
+                             f"(links: {', '.join(LINK_NAMES)})")  # fmt: skip
+        object.__setattr__(self, "spline_links", kept)
         for name in ("landmark_sigma", "landmark_cap", "landmark_direction_sigma"):
             if not (np.isfinite(getattr(self, name)) and getattr(self, name) > 0):
                 raise InputError(f"{name} must be > 0, got {getattr(self, name)}")
@@ -162,6 +182,8 @@ class EstimateSettings:
             raise InputError(f"search_step_deg must be > 0, got {self.search_step_deg}")
         if self.knot_step < 1 or self.max_iter < 1 or self.passes < 1 or self.max_samples < 10:
             raise InputError("knot_step, max_iter, passes must be >= 1 and max_samples >= 10")
+        if self.cover_pixels < 1:
+            raise InputError(f"cover_pixels must be >= 1, got {self.cover_pixels}")
 
 
 @dataclass

@@ -8,6 +8,8 @@
   it: the person masks when given (a pose model's, ``hitogata landmarks``), otherwise
   what differs from the median frame of a fixed camera (which fails when the person
   hardly moves, the camera moves or other people pass);
+- ``fg``: (F, H, W) bool, that silhouette itself (for the cover term: the person's
+  pixels the estimate should cover);
 - ``landmarks``: the 2D landmark targets (:mod:`estimation.landmark_term`) or None;
 - ``samples``: the surface samples of each link (:func:`estimation.occlusion.surface_samples`);
 - ``cache``: the depth and masks of the current estimate
@@ -65,6 +67,7 @@ class VideoTerms:
             kernel = np.ones((3, 3), np.uint8)
             fg_all = np.stack([cv2.morphologyEx((d > 0.04).astype(np.uint8), cv2.MORPH_OPEN, kernel)
                                for d in diff])  # fmt: skip
+        self.fg = fg_all.astype(bool)
         self.dist = np.empty((f, h, w), np.float32)
         for i in range(f):
             fg = fg_all[i]

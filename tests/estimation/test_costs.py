@@ -42,3 +42,19 @@ def test_reference_frames_bracket_and_weigh() -> None:
     assert list(a[[0, 3, 4, 7, 10]]) == [0, 0, 4, 4, 4]
     assert list(b[[0, 3, 4, 7, 10]]) == [4, 4, 10, 10, 10]
     assert np.allclose(w[[0, 2, 4, 7, 10]], [0, 0.5, 0, 0.5, 1.0])
+
+
+def test_robust_residuals_are_squares_near_zero_and_distances_far_out() -> None:
+    from estimation.costs import robust_residuals, robust_slope
+
+    c = 0.5
+    small = np.array([-1e-3, 2e-3])
+    assert np.allclose(robust_residuals(small, c), small, rtol=1e-5)
+    big = np.array([-50.0, 80.0])
+    sq = robust_residuals(big, c) ** 2
+    assert np.allclose(sq, 2 * c * np.abs(big) - 2 * c * c, rtol=0.02)
+    assert np.all(np.sign(robust_residuals(big, c)) == np.sign(big))
+    r = np.linspace(-3, 3, 13)
+    h = 1e-6
+    fd = (robust_residuals(r + h, c) - robust_residuals(r - h, c)) / (2 * h)
+    assert np.allclose(robust_slope(r, c), fd, atol=1e-4)

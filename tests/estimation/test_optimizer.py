@@ -79,10 +79,11 @@ def test_backends_and_forms_do_not_make_it_worse(tiny: dict, kw: dict) -> None:
     assert res.report()["levels"]["0"][0]["link"] == "pelvis"
 
 
-def test_jacobian_matches_finite_differences(tiny: dict) -> None:
+@pytest.mark.parametrize("kw", [{}, {"cover": 1.0, "luminance_robust": 1.0}])
+def test_jacobian_matches_finite_differences(tiny: dict, kw: dict) -> None:
     body = get_body()
     p = tiny["poses"]
-    s = EstimateSettings(**FAST)
+    s = EstimateSettings(**FAST, **kw)
     ms = MotionSpline.from_keyframes(p.frames, p.qpos).subdivide_every(s.knot_step)
     with BodyRenderer(body, tiny["camera"], fast=True) as r:
         terms = VideoTerms(body, tiny["camera"], tiny["frames"], s, r)
@@ -96,11 +97,27 @@ def test_jacobian_matches_finite_differences(tiny: dict) -> None:
             assert np.linalg.norm(jac @ d - fd) < 0.05 * np.linalg.norm(fd)
 
 
+def test_spline_links_keep_their_spline(tiny: dict) -> None:
+    from bodymodel.dynamics import LINK_DOFS
+
+    kept = ("torso", "head")
+    res = _run(tiny, method="patent", spline_links=kept, self_check=False)
+    assert not {r.link for r in res.links} & set(kept)
+    for name in kept:
+        sl = LINK_DOFS[LINK_NAMES.index(name)]
+        cols = np.arange(sl.start, sl.stop) + 1
+        assert np.array_equal(res.qpos[:, cols], res.spline_qpos[:, cols])
+    moved = LINK_DOFS[LINK_NAMES.index("thigh_l")]
+    assert not np.array_equal(res.qpos[:, moved.start + 1], res.spline_qpos[:, moved.start + 1])
+
+
 def test_settings_are_checked() -> None:
     with pytest.raises(InputError, match="method"):
         EstimateSettings(method="magic")
     with pytest.raises(InputError, match="alpha"):
         EstimateSettings(alpha=-1)
+    with pytest.raises(InputError, match="no link named neck"):
+        EstimateSettings(spline_links=("neck",))
 
 
 def test_search_finds_a_knee_far_off_the_spline(tmp_path: Path) -> None:
