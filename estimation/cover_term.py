@@ -75,7 +75,7 @@ def cover_targets(fg: np.ndarray, mask: np.ndarray, links: list[int], reach_px: 
         if not mine.any():
             continue
         others = (mask[f] >= 0) & ~mine
-        near = cv2.distanceTransform((~mine).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE) <= reach_px
+        near = _distance_to(mine) <= reach_px
         cand = np.flatnonzero(fg[f] & near & ~others)
         if not len(cand):
             continue
@@ -87,11 +87,15 @@ def cover_targets(fg: np.ndarray, mask: np.ndarray, links: list[int], reach_px: 
         weight[f, :m] = len(cand) / m
         covered[f, :m] = mine.ravel()[take]
         if others.any():
-            d_o = cv2.distanceTransform((~others).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
-            others_px[f, :m] = d_o.ravel()[take]
+            others_px[f, :m] = _distance_to(others).ravel()[take]
         else:
             others_px[f, :m] = np.inf
     return CoverTargets(pixels, weight, covered, others_px)
+
+
+def _distance_to(region: np.ndarray) -> np.ndarray:
+    """(H, W) exact distance (pixels) of every pixel to the nearest pixel of ``region``."""
+    return cv2.distanceTransform((~region).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
 
 
 def nearest_sample_px(uv: np.ndarray, pixels: np.ndarray) -> np.ndarray:
