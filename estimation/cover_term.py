@@ -52,7 +52,8 @@ class CoverTargets:
 
 
 def cover_targets(fg: np.ndarray, mask: np.ndarray, links: list[int], reach_px: float,
-                  per_frame: int, rng: np.random.Generator) -> CoverTargets:  # fmt: skip
+                  per_frame: int, rng: np.random.Generator, cap_px: float = 5.0
+                  ) -> CoverTargets:  # fmt: skip
     """The person's pixels near ``links`` that no other link covers, frame by frame.
 
     Args:
@@ -63,6 +64,8 @@ def cover_targets(fg: np.ndarray, mask: np.ndarray, links: list[int], reach_px: 
             (pixels): the most the link is expected to move in one solve.
         per_frame: the most pixels drawn in one frame.
         rng: for the draw.
+        cap_px: where the residuals saturate (pixels): the other links' distances are
+            exact up to it.
     """
     n_f = len(fg)
     pixels = np.zeros((n_f, per_frame, 2))
@@ -70,19 +73,27 @@ def cover_targets(fg: np.ndarray, mask: np.ndarray, links: list[int], reach_px: 
     covered = np.zeros((n_f, per_frame), bool)
     others_px = np.zeros((n_f, per_frame))
     sub = np.asarray(links)
+    h, w = fg.shape[1:]
+    # the work is done on a crop around the link: the residuals saturate at the cap, so
+    # other links further than that from the crop's inner part change nothing
+    margin = int(np.ceil(reach_px + cap_px)) + 2
     for f in range(n_f):
-        mine = np.isin(mask[f], sub)
-        if not mine.any():
+        vs, us = np.nonzero(np.isin(mask[f], sub))
+        if not len(vs):
             continue
-        others = (mask[f] >= 0) & ~mine
+        v0, v1 = max(vs.min() - margin, 0), min(vs.max() + margin + 1, h)
+        u0, u1 = max(us.min() - margin, 0), min(us.max() + margin + 1, w)
+        crop_mask = mask[f, v0:v1, u0:u1]
+        mine = np.isin(crop_mask, sub)
+        others = (crop_mask >= 0) & ~mine
         near = _distance_to(mine) <= reach_px
-        cand = np.flatnonzero(fg[f] & near & ~others)
+        cand = np.flatnonzero(fg[f, v0:v1, u0:u1] & near & ~others)
         if not len(cand):
             continue
         take = cand if len(cand) <= per_frame else rng.choice(cand, per_frame, replace=False)
         m = len(take)
-        v, u = np.divmod(take, fg.shape[2])
-        pixels[f, :m] = np.stack([u, v], -1)
+        v, u = np.divmod(take, u1 - u0)
+        pixels[f, :m] = np.stack([u + u0, v + v0], -1)
         pixels[f, m:] = pixels[f, 0]
         weight[f, :m] = len(cand) / m
         covered[f, :m] = mine.ravel()[take]

@@ -248,7 +248,7 @@ class LinkProblem:
             return
         rng = np.random.default_rng(settings.seed + 104729 * link)
         self.cover = cover_targets(terms.fg, terms.cache.mask, self.sub, 3 * self.sil_cap,
-                                   settings.cover_pixels, rng)  # fmt: skip
+                                   settings.cover_pixels, rng, self.sil_cap)  # fmt: skip
         if self.cover.total <= 0:
             self.cover = None
             return

@@ -4,7 +4,11 @@ Starting from the Hermite spline through the keyframes (subdivided by de Castelj
 that knots lie at most ``knot_step`` frames apart), each link's control values are
 moved to minimise its objective while the lower levels stay fixed: level 0 (pelvis,
 the six root channels), level 1 (torso, thighs), level 2 (head, upper arms, shanks),
-level 3 (forearms).
+level 3 (forearms). Without landmarks, the links in ``spline_links`` (by default the
+torso and the head) keep their spline: on the clips that chose the defaults their
+refinement was worse than the spline (the torso's bend and the head's turn change a
+320x240 image too little), and on the held-out clips it was too. With landmarks,
+``landmark_spline_links`` (none by default) do.
 
 - The pelvis is fitted from the trunk's surface (pelvis, torso, head): the limbs are
   still at the spline then and would drag it.
@@ -18,11 +22,16 @@ Per link the objective is a sum of squared residuals (see :mod:`estimation.costs
 
 - luminance (``beta``): per-sample intensity differences (``pixel``, against the
   bracketing keyframes by default) or differences of region means (``region``),
-  weighted by each link's visible fraction, normalised by their value at the start;
+  weighted by each link's visible fraction, normalised by their value at the start,
+  through a robust (pseudo-Huber) loss at ``luminance_robust`` robust standard
+  deviations of the start's residuals;
 - torque (``alpha``): the joint torques per frame (eq. 13), normalised likewise; zero
   in the ``luminance`` method, absent for the pelvis with ``fixed_base``;
 - silhouette: samples that fall off the person's silhouette (the video minus its median
   frame) or out of the image pay their distance to it (capped at 5 pixels);
+- cover (``cover``, :mod:`estimation.cover_term`): the silhouette's other side, the
+  person's pixels near the link that no other link covers pay their distance to the
+  body's image (capped likewise);
 - prior towards the spline, per degree of freedom, weighted by how little the image
   constrains it (:mod:`estimation.prior`);
 - root depth: the pelvis' motion along the optical axis (which one camera hardly sees)
@@ -156,11 +165,12 @@ def _refine(run: _Run, s: EstimateSettings, fps: float, reports: list[LinkReport
     """The patent's pass: level by level, link by link, each fitted with the levels below fixed."""
     t_run = time.perf_counter()
     frames = np.arange(round(float(run.ms.spline.knots[-1])) + 1)
+    kept = s.spline_links if run.terms.landmarks is None else s.landmark_spline_links
     for p in range(s.passes):
         for level in range(4):
             run.terms.cache.update(run.ms.qpos(frames))
             for name in links_at_level(level):
-                if name in s.spline_links:
+                if name in kept:
                     continue  # keeps its spline
                 t0 = time.perf_counter()
                 li = LINK_NAMES.index(name)

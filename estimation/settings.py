@@ -43,9 +43,13 @@ class EstimateSettings:
             silhouette, in the units where the luminance term starts at ``beta``).
         luminance_robust: the luminance residuals' robust loss (pseudo-Huber) at this
             many robust standard deviations of the start's residuals; 0: plain squares.
-        spline_links: links that keep the spline (not refined): their image says too
-            little at the video sizes of the benchmark (README, "Which links the image
-            helps").
+        spline_links: links that keep the spline (not refined) when there are no
+            landmarks: the image alone says too little about them (the torso's bend and
+            the head's turn at 320x240; chosen on the tuned rows, README "Motion from
+            video").
+        landmark_spline_links: the same when there are landmarks (which see the
+            shoulders, hips and face): none by default (chosen on Pose2Sim cam01: 64 mm
+            refining every link, 65 keeping the torso and head).
         cover: weight of the cover term (:mod:`estimation.cover_term`: the person's
             pixels a link should cover and does not pay their distance to it; the
             silhouette's other side), in the silhouette's units; 0 leaves it out.
@@ -115,9 +119,10 @@ class EstimateSettings:
     alpha: float = 0.2
     beta: float = 1.0
     silhouette: float = 0.5
-    spline_links: tuple[str, ...] = ()
-    cover: float = 0.0
-    luminance_robust: float = 0.0
+    spline_links: tuple[str, ...] = ("torso", "head")
+    landmark_spline_links: tuple[str, ...] = ()
+    cover: float = 1.0
+    luminance_robust: float = 1.0
     cover_pixels: int = 48
     prior: float = 0.5
     depth_prior: float = 1.0
@@ -169,12 +174,13 @@ class EstimateSettings:
         if 0.0 not in tw or not all(0.0 <= w <= 1.0 for w in tw):
             raise InputError(f"trust_weights must lie in 0..1 and include 0, got {tw}")
         object.__setattr__(self, "trust_weights", tw)
-        kept = tuple(str(n) for n in self.spline_links)
-        unknown = [n for n in kept if n not in LINK_NAMES]
-        if unknown:
-            raise InputError(f"spline_links: no link named {', '.join(unknown)} "
-                             f"(links: {', '.join(LINK_NAMES)})")  # fmt: skip
-        object.__setattr__(self, "spline_links", kept)
+        for name in ("spline_links", "landmark_spline_links"):
+            kept = tuple(str(n) for n in getattr(self, name))
+            unknown = [n for n in kept if n not in LINK_NAMES]
+            if unknown:
+                raise InputError(f"{name}: no link named {', '.join(unknown)} "
+                                 f"(links: {', '.join(LINK_NAMES)})")  # fmt: skip
+            object.__setattr__(self, name, kept)
         for name in ("landmark_sigma", "landmark_cap", "landmark_direction_sigma"):
             if not (np.isfinite(getattr(self, name)) and getattr(self, name) > 0):
                 raise InputError(f"{name} must be > 0, got {getattr(self, name)}")

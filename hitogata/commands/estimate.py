@@ -44,6 +44,16 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--beta", type=float, default=d.beta, help=f"luminance weight (default {d.beta})"
     )
+    p.add_argument("--cover", type=float, default=d.cover,
+                   help="weight of the cover term: the person's pixels near a link that no "
+                   f"link covers pay their distance (0: off; default {d.cover})")  # fmt: skip
+    p.add_argument("--robust", type=float, default=d.luminance_robust,
+                   help="robust luminance loss at this many standard deviations of the start's "
+                   f"residuals (0: plain squares; default {d.luminance_robust})")  # fmt: skip
+    p.add_argument("--spline-links",
+                   help="links that keep the spline, comma-separated ('' refines every link; "
+                   f"default {','.join(d.spline_links) or 'none'} without landmarks, "
+                   f"{','.join(d.landmark_spline_links) or 'none'} with them)")  # fmt: skip
     p.add_argument("--prior", type=float, default=d.prior,
                    help=f"sensitivity-weighted pull towards the spline (default {d.prior})")  # fmt: skip
     p.add_argument("--iterations", type=int, default=d.max_iter,
@@ -79,6 +89,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress lines")
 
 
+def _spline_links(arg: str | None) -> dict[str, tuple[str, ...]]:
+    """``--spline-links`` as settings: given, it holds with and without landmarks."""
+    if arg is None:
+        return {}
+    names = tuple(n.strip() for n in arg.split(",") if n.strip())
+    return {"spline_links": names, "landmark_spline_links": names}
+
+
 def run(args: argparse.Namespace) -> int:
     import numpy as np
 
@@ -106,7 +124,9 @@ def run(args: argparse.Namespace) -> int:
                                 passes=args.passes, free_keys=args.free_keys, seed=args.seed,
                                 self_check=not args.no_self_check,
                                 landmark_weight=args.landmark_weight,
-                                landmark_direction_weight=args.direction_weight)  # fmt: skip
+                                landmark_direction_weight=args.direction_weight,
+                                cover=args.cover, luminance_robust=args.robust,
+                                **_spline_links(args.spline_links))  # fmt: skip
     camera = Camera.load(args.camera)
     poses = load_poses(args.keyframes)
     # a calibrated lens: the frames are undistorted at the file's size, then scaled

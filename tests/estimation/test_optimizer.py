@@ -44,7 +44,9 @@ def _run(tiny: dict, **kw: object):
 
 def test_never_worse_and_keys_stay_exact(tiny: dict) -> None:
     res = _run(tiny, method="patent")
-    assert len(res.links) == 11
+    kept = EstimateSettings().spline_links
+    assert [r.link for r in res.links if r.link in kept] == []
+    assert len(res.links) == 11 - len(kept)
     for r in res.links:
         assert r.cost_after <= r.cost_before
     p = tiny["poses"]

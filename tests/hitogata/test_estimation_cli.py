@@ -50,12 +50,22 @@ def test_pipeline(synth_dir: Path, tmp_path: Path, capsys: pytest.CaptureFixture
     )
     rep = json.loads(report.read_text())
     links = [r for level in rep["levels"].values() for r in level]
-    assert len(links) == 11 and all(r["cost_after"] <= r["cost_before"] for r in links)
+    # the torso and the head keep their spline by default (no landmarks here)
+    assert [r["link"] for r in links if r["link"] in ("torso", "head")] == []
+    assert len(links) == 9 and all(r["cost_after"] <= r["cost_before"] for r in links)
     assert {"cost_before", "cost_after", "evaluations", "seconds"} <= set(links[0])
     capsys.readouterr()
     assert main(["evaluate", str(est), str(synth_dir / "truth.npz"), "--json"]) == 0
     metrics = json.loads(capsys.readouterr().out)
     assert metrics["frames"] == 12 and 0 <= metrics["hinge_deg"] < 10
+    # --spline-links '' refines every link
+    every = tmp_path / "every.json"
+    assert _estimate(synth_dir, tmp_path / "every.npz", "--iterations", "1", "--no-self-check",
+                     "--spline-links", "", "--report", str(every)) == 0  # fmt: skip
+    assert len([r for lv in json.loads(every.read_text())["levels"].values() for r in lv]) == 11
+    assert _estimate(synth_dir, tmp_path / "bad.npz", "--spline-links", "neck") == 2
+    assert "no link named neck" in capsys.readouterr().err
+    assert not (tmp_path / "bad.npz").exists()
     # an existing output is refused without --force
     assert _estimate(synth_dir, est, "--method", "spline") == 2
     assert _estimate(synth_dir, est, "--method", "spline", "--force") == 0
