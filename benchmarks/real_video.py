@@ -68,7 +68,7 @@ from estimation.landmark_term import targets_and_masks  # noqa: E402
 from estimation.landmarks import extract_landmarks  # noqa: E402
 from estimation.optimizer import EstimateSettings, estimate_motion  # noqa: E402
 from estimation.sides import landmarks_with_consistent_sides  # noqa: E402
-from estimation.stature import floor_scale, scaled_poses  # noqa: E402
+from estimation.stature import scaled_poses, stature_from_floor  # noqa: E402
 from estimation.video import VideoReader  # noqa: E402
 
 DATA = _HERE.parent.parent / "shared" / "video" / "pose2sim_single_person"
@@ -186,14 +186,12 @@ def run_view(view: str, data: Path, auto: int | str, scale: float, max_px: float
     fit = fit_keyframes(body, cam, undistort_pixels(cam, lm.landmarks[keys]),
                         lm.confidence[keys], lm.world[keys])  # fmt: skip
     t["keyframes_s_per_key"] = (time.perf_counter() - t0) / len(keys)
-    key_qpos = fit.qpos
     if height == "floor":  # as hitogata keyframes --height floor
-        taller = floor_scale(cam, body, key_qpos)
-        body = get_body(BodyParams(height_m=body.params.height_m * taller))
-        key_qpos = scaled_poses(cam, key_qpos, taller)
+        stature, key_qpos = stature_from_floor(cam, body, fit.qpos)
     else:
-        body = get_body(BodyParams(height_m=float(height)))
-        key_qpos = scaled_poses(cam, key_qpos, float(height) / 1.75)
+        stature = float(height)
+        key_qpos = scaled_poses(cam, fit.qpos, stature / body.params.height_m)
+    body = get_body(BodyParams(height_m=stature))
     # estimate
     small = cam.scaled(scale)
     settings = settings or EstimateSettings()

@@ -54,6 +54,7 @@ from estimation.video_terms import VideoTerms
 
 _SIL_CAP_PX = 5.0
 _LUMINANCE_BLOCKS = ("vals", "region")
+_PER_SAMPLE_BLOCKS = (*_LUMINANCE_BLOCKS, "sil")  # filtered by owner in frame_costs_from_values
 _COVER_SAMPLES = 160  # surface samples the cover term measures against
 _TRUNK = [LINK_NAMES.index(n) for n in ("pelvis", "torso", "head")]
 
@@ -217,14 +218,14 @@ class LinkProblem:
         self.lum_scale = 1.0
         self.tau_scale = 1.0
         v0 = self._values(self.x0)
+        q0 = self._quantities(v0)
         self.lum_c = 0.0
         if settings.luminance_robust > 0:  # the loss' scale: the start's spread
-            q0 = self._quantities(v0)
             raw = np.concatenate([self._raw_residuals(b, q0) for b in self.lum_blocks])
             raw = np.abs(raw[raw != 0])
             if len(raw):
                 self.lum_c = float(settings.luminance_robust * 1.4826 * np.median(raw))
-        lum0 = self._lum_residuals(self._quantities(v0))
+        lum0 = self._lum_residuals(q0)
         self.lum_scale = float(np.sqrt(settings.beta / max(float(lum0 @ lum0), 1e-12)))
         if self.torque_on:
             tau0 = self._torque_values(v0).ravel()
@@ -562,8 +563,7 @@ class LinkProblem:
         for block, scale in self._blocks():
             r = scale * self._block_residuals(block, q)
             frames, cols = block[2][0][1], block[2][0][2]
-            per_sample = block[0] in ("vals", "sil", "region")
-            if owner is not None and per_sample:
+            if owner is not None and block[0] in _PER_SAMPLE_BLOCKS:
                 r = r * (self.owner[cols] == owner)
             out += np.bincount(frames, weights=r * r, minlength=self.n_frames)
         if torque and self.torque_on:

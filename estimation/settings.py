@@ -163,8 +163,8 @@ class EstimateSettings:
                 raise InputError(
                     f"{name} must be one of {', '.join(allowed)}, got {getattr(self, name)!r}"
                 )
-        for name in ("alpha", "beta", "silhouette", "cover", "luminance_robust", "prior", "depth_prior", "blur_px",
-                     "coarse_blur_px", "move_px", "search_deg", "search_root_deg",
+        for name in ("alpha", "beta", "silhouette", "cover", "luminance_robust", "prior",
+                     "depth_prior", "blur_px", "coarse_blur_px", "move_px", "search_deg", "search_root_deg",
                      "search_root_m", "search_smooth", "trust_z", "landmark_weight",
                      "landmark_direction_weight"):  # fmt: skip
             v = getattr(self, name)

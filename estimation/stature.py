@@ -67,3 +67,10 @@ def scaled_poses(camera: Camera, qpos: np.ndarray, scale: float) -> np.ndarray:
     c = np.asarray(camera.position, dtype=np.float64)
     q[:, 0:3] = c + scale * (q[:, 0:3] - c)
     return q
+
+
+def stature_from_floor(camera: Camera, body: Body, qpos: np.ndarray) -> tuple[float, np.ndarray]:
+    """``(height_m, qpos)``: the stature that puts the feet of poses fitted with ``body``
+    on z = 0 (:func:`floor_scale`) and the (K, 37) poses of that body looking the same."""
+    scale = floor_scale(camera, body, qpos)
+    return body.params.height_m * scale, scaled_poses(camera, qpos, scale)

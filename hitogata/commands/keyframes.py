@@ -65,7 +65,7 @@ def run(args: argparse.Namespace) -> int:
     from estimation.keyframe_fit import FITTED_KEY_WEIGHT, fit_keyframes
     from estimation.landmarks import load_landmarks
     from estimation.sides import landmarks_with_consistent_sides
-    from estimation.stature import floor_scale, scaled_poses
+    from estimation.stature import stature_from_floor
     from hitogata.cli_util import refuse_overwrite
 
     floor = args.height.strip().lower() == "floor"
@@ -112,12 +112,10 @@ def run(args: argparse.Namespace) -> int:
     sec = (time.perf_counter() - t0) / len(frames)
     qpos = fit.qpos
     if floor:
-        scale = floor_scale(camera, body, qpos)
-        if not 0.5 <= height * scale <= 2.5:
+        height, qpos = stature_from_floor(camera, body, qpos)
+        if not 0.5 <= height <= 2.5:
             raise InputError(f"--height floor: the feet on the floor make the person "
-                             f"{height * scale:.2f} m tall; give the stature in metres")  # fmt: skip
-        height *= scale
-        qpos = scaled_poses(camera, qpos, scale)
+                             f"{height:.2f} m tall; give the stature in metres")  # fmt: skip
         print(f"stature from the floor: {height:.2f} m (the feet on z = 0; written to {out} "
               "for hitogata estimate)")  # fmt: skip
     if cam_out is not None:
