@@ -83,7 +83,7 @@ from estimation.evaluate import evaluate_qpos  # noqa: E402
 from estimation.landmark_term import LandmarkTargets  # noqa: E402
 from estimation.optimizer import EstimateSettings, estimate_motion  # noqa: E402
 from estimation.procedural import PROCEDURAL  # noqa: E402
-from estimation.self_check import choose_weight  # noqa: E402
+from estimation.self_check import choose_weight, held_out_folds, vetoed  # noqa: E402
 from estimation.synth import (  # noqa: E402
     VIEWS,
     SynthResult,
@@ -258,11 +258,14 @@ def run_case(spec: str, every: int, noise: float, methods: list[str], settings: 
             sc = est.self_check
             cell["check"] = {"held_out": sc.held_out, "spline_deg": sc.spline_deg,
                              "refined_deg": sc.refined_deg, "whole_deg": sc.whole_deg,
-                             "weights": sc.weights(),
+                             "weights": sc.weights(), "vetoed": sc.vetoed,
                              "sq_errors": {t.link: t.sq_errors for t in sc.trust},
                              "key_errors": {t.link: t.key_errors for t in sc.trust},
                              "link_abs": link_abs_errors(est.spline_qpos, est.refined_qpos,
                                                          np.asarray(motion.qpos), poses.frames),
+                             "hinge_errors": [[list(h) for h in k] for k in sc.hinge_errors],
+                             "hinge_abs": hinge_abs_errors(est.spline_qpos, est.refined_qpos,
+                                                           np.asarray(motion.qpos), poses.frames),
                              }  # fmt: skip
             # the refinement taken whole, before the check's blends, and its own time
             w = evaluate_qpos(est.refined_qpos, np.asarray(motion.qpos), poses.frames,
@@ -296,22 +299,41 @@ def link_abs_errors(spline: np.ndarray, whole: np.ndarray, truth: np.ndarray,
     return out
 
 
-def replay(row: dict, z: float) -> float | None:
+def hinge_abs_errors(spline: np.ndarray, whole: np.ndarray, truth: np.ndarray,
+                     key_frames: np.ndarray) -> list[list[float]]:  # fmt: skip
+    """Per hinge, summed absolute error (deg) of spline and whole refinement on the
+    non-keyframes: (30, 2) as lists (the per-hinge :func:`link_abs_errors`)."""
+    rest = np.setdiff1d(np.arange(len(truth)), key_frames)
+    e = [np.degrees(np.abs(q[rest][:, 7:] - truth[rest][:, 7:])).sum(0) for q in (spline, whole)]
+    return np.stack(e, 1).tolist()
+
+
+def replay(row: dict, z: float, veto: bool = True) -> float | None:
     """The checked estimate's ``hinge_deg`` had the self-check used margin ``z``.
 
-    From the row's held-out keyframe errors (the same rule as the estimator's,
-    :func:`~estimation.self_check.choose_weight`, weights 0 and 1) and its per-link
-    errors of spline and whole refinement; None for rows without them.
+    From the row's held-out keyframe errors (the same rules as the estimator's,
+    :func:`~estimation.self_check.choose_weight`, weights 0 and 1, and with ``veto``
+    :func:`~estimation.self_check.vetoed` over the two folds) and its per-link errors of
+    spline and whole refinement; None for rows without them.
     """
     c = row.get("patent", {}).get("check") or {}
     if "link_abs" not in c:
         return None
     la = c["link_abs"]
-    total = 0.0
-    for name in LINK_NAMES[1:]:
-        w = choose_weight(np.asarray(c["key_errors"][name]), (0.0, 1.0), z)
-        total += la[name][int(w)]
-    return total / la["_count"][0]
+    ke = {name: np.asarray(c["key_errors"][name]) for name in LINK_NAMES}
+    choice = {n: int(choose_weight(ke[n], (0.0, 1.0), z)) for n in LINK_NAMES[1:]}
+    folds = held_out_folds(c["held_out"] + 2)
+    if veto and len(folds) == 2:
+        first = np.arange(len(folds[0]))
+        idx = [first, np.arange(len(first), c["held_out"])]
+        crossed = np.zeros((2, len(LINK_NAMES), 2))
+        for i in (0, 1):
+            for li, n in enumerate(LINK_NAMES[1:], start=1):
+                w = int(choose_weight(ke[n][idx[1 - i]], (0.0, 1.0), z))
+                crossed[i, li] = ke[n][idx[i], 0].sum(), ke[n][idx[i], w].sum()
+        if vetoed(crossed):
+            choice = dict.fromkeys(choice, 0)
+    return sum(la[n][w] for n, w in choice.items()) / la["_count"][0]
 
 
 def replay_lines(rows: list[dict], zs: list[float]) -> list[str]:
@@ -337,6 +359,10 @@ def replay_lines(rows: list[dict], zs: list[float]) -> list[str]:
     lines = []
     tuned = [i for i, r in enumerate(rows) if r["tuned"]]
     held = [i for i, r in enumerate(rows) if not r["tuned"]]
+    no_veto = [replay(r, zs[0], veto=False) / r["spline"]["hinge_deg"] for r in rows]
+    for label, sel in (("tuned", tuned), ("held-out", held)):
+        if sel:
+            lines.append(stats(f"replay z={zs[0]:g} without the veto {label}", sel, no_veto))
     for z in zs:
         for label, sel in (("tuned", tuned), ("held-out", held)):
             if sel:

@@ -235,8 +235,9 @@ class LinkProblem:
         def luminance(x: np.ndarray) -> np.ndarray:
             return self._lum_residuals(self._quantities(self._values(x)))
 
+        held = settings.held_range_deg if terms.landmarks is None else settings.landmark_held_range_deg
         pw = prior_weights(settings, link, self.ch, self.rows, ms.spline.key, self.x0, luminance,
-                           knot_w)  # fmt: skip
+                           knot_w, held)  # fmt: skip
         self.prior_w, self.stiffness, self.narrow = pw.weights, pw.stiffness, pw.narrow
         self.depth_w = float(np.sqrt(settings.depth_prior / nr) / 0.02) if link == 0 else 0.0
 

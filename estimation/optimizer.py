@@ -87,6 +87,7 @@ from estimation.self_check import (
     held_out_folds,
     hinge_abs_deg,
     link_sq_errors,
+    vetoed,
 )
 from estimation.settings import (
     METHODS,
@@ -210,7 +211,7 @@ def blend_links(start: MotionSpline, refined: MotionSpline, weights: dict[str, f
     return refined.with_spline(refined.spline.with_control(c))
 
 
-def _self_check(folds: list[_Run], candidates: tuple[float, ...], z: float
+def _self_check(folds: list[_Run], candidates: tuple[float, ...], z: float, veto: bool = True
                 ) -> tuple[dict[str, float], SelfCheck]:  # fmt: skip
     """Each link's weight from the folds' held-out errors, and the figures of the check.
 
@@ -219,7 +220,9 @@ def _self_check(folds: list[_Run], candidates: tuple[float, ...], z: float
     spline and its refinement; the real run takes, per link, the weight that
     :func:`~estimation.self_check.choose_weight` picks from the folds' keyframes
     together. The figures are cross-fitted: each fold is scored with the weights the
-    other fold's errors pick (a single fold with its own).
+    other fold's errors pick (a single fold with its own). With ``veto`` and two folds,
+    when that cross-fitted squared hinge error summed over the links is not below the
+    spline's, every weight becomes 0 (:func:`~estimation.self_check.vetoed`).
     """
     # errs[i][li]: (n_held of fold i, len(candidates))
     errs = [[np.stack([link_sq_errors(blend_links(f.ms0, f.ms, {name: w}).qpos(f.held),
@@ -236,17 +239,26 @@ def _self_check(folds: list[_Run], candidates: tuple[float, ...], z: float
     spline = np.concatenate([f.ms0.qpos(f.held) for f in folds])
     whole = np.concatenate([f.ms.qpos(f.held) for f in folds])
     crossed = []
+    crossed_sq = np.zeros((len(folds), len(LINK_NAMES), 2))  # (fold, link, spline/chosen)
     for i, f in enumerate(folds):
         w_i = pick([j for j in everyone if j != i] or [i])
         crossed.append(blend_links(f.ms0, f.ms, w_i).qpos(f.held))
+        for li, name in enumerate(LINK_NAMES):
+            e = errs[i][li].sum(0)
+            crossed_sq[i, li] = e[0], e[candidates.index(w_i[name])]
+    veto_all = veto and len(folds) > 1 and vetoed(crossed_sq)
+    if veto_all:
+        weights = dict.fromkeys(weights, 0.0)
     trust = []
     for li, name in enumerate(LINK_NAMES):
         e = np.concatenate([errs[i][li] for i in everyone])
         trust.append(LinkTrust(name, weights[name], tuple(float(v) for v in e.sum(0)),
                                tuple(tuple(float(v) for v in row) for row in e)))  # fmt: skip
+    signed = np.degrees(np.stack([spline[:, 7:] - truth[:, 7:], whole[:, 7:] - truth[:, 7:]], -1))
     check = SelfCheck(len(truth), len(folds), hinge_abs_deg(spline, truth),
                       hinge_abs_deg(np.concatenate(crossed), truth), hinge_abs_deg(whole, truth),
-                      tuple(trust), sum(f.seconds for f in folds))  # fmt: skip
+                      tuple(trust), sum(f.seconds for f in folds), veto_all,
+                      tuple(tuple((float(a), float(b)) for a, b in k) for k in signed))  # fmt: skip
     return weights, check
 
 
@@ -324,7 +336,7 @@ def estimate_motion(
     check = None
     ms = main.ms
     if folds:
-        weights, check = _self_check(folds, s.trust_weights, s.trust_z)
+        weights, check = _self_check(folds, s.trust_weights, s.trust_z, s.trust_veto)
         ms = blend_links(ms0, main.ms, weights)
         if progress:
             kept = [k for k, w in weights.items() if w < 1.0]

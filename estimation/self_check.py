@@ -26,6 +26,14 @@ estimates without them and compares the result with them at the held-out frames:
   error within 0.1 degrees; on a video of a different motion behind the keyframes
   (``tests/estimation/test_generalise.py``) half blends came out 25 % worse than the
   spline, the choice between the two alone stays within 10 %.
+- **The veto.** Chosen link by link, the refinement can still lose as a whole: each
+  link's choice errs now and then, and at the user's spacing the spline is better than
+  at the folds' doubled one. So the choices are scored cross-fitted too (below), as
+  squared hinge error summed over the links (the pelvis, whose error mixes centimetres
+  and degrees, left out), and when they do not beat the spline there, every link keeps
+  the spline (``trust_veto``, :func:`vetoed`). Replayed on the 81 benchmark rows at the
+  defaults of the time: chosen on walk and run it costs their mean ratio 0.825 -> 0.831;
+  on the other rows, held-out rows above 1.0 go from 13 to 4 (mean 0.920 -> 0.923).
 - **Cross-fitted figures.** Each fold is scored with the choices that the *other*
   fold's errors make, and the figures reported are the folds' errors at their held-out
   frames with those choices: a choice is never scored on the frames that made it, so
@@ -138,6 +146,11 @@ class SelfCheck:
         whole_deg: the same for the refinement taken whole (every weight 1).
         trust: per link, the weight the real run used and the errors behind it.
         seconds: time spent on the folds (s).
+        vetoed: the cross-fitted choices did not beat the spline (:func:`vetoed`), so
+            every link kept it.
+        hinge_errors: per held-out keyframe (the folds' one after the other), per hinge
+            (``HINGE_NAMES``), the signed error (deg) of the spline and of the whole
+            refinement: (n_held, 30, 2) as nested tuples.
     """
 
     held_out: int
@@ -147,12 +160,15 @@ class SelfCheck:
     whole_deg: float
     trust: tuple[LinkTrust, ...] = field(default=())
     seconds: float = 0.0
+    vetoed: bool = False
+    hinge_errors: tuple[tuple[tuple[float, float], ...], ...] = ()
 
     def summary(self) -> str:
         """The line the command prints."""
+        kept = "; not better than the spline, so the spline is kept" if self.vetoed else ""
         return (
             f"self-check on {self.held_out} held-out keyframes: spline {self.spline_deg:.2f} deg, "
-            f"refined {self.refined_deg:.2f} deg"
+            f"refined {self.refined_deg:.2f} deg{kept}"
         )
 
     def weights(self) -> dict[str, float]:
@@ -196,3 +212,19 @@ def choose_weight(key_errors: np.ndarray, candidates: tuple[float, ...] = TRUST_
     d = e[:, 0] - e[:, best]  # the gain at each keyframe (deg^2)
     se = d.std(ddof=1) / np.sqrt(len(d))
     return float(candidates[best] if d.mean() > z * se else candidates[0])
+
+
+def vetoed(crossed_sq: np.ndarray) -> bool:
+    """Whether the cross-fitted choices fail to beat the spline (the veto).
+
+    Args:
+        crossed_sq: (n_folds, n_links, 2) squared error (deg^2) summed over each fold's
+            held-out keyframes, per link (in ``LINK_NAMES`` order), of the spline (0)
+            and of the weight the other fold chose (1).
+
+    Returns:
+        True when the chosen estimate's error, summed over the folds and the hinged
+        links (the pelvis left out), is not below the spline's.
+    """
+    e = np.asarray(crossed_sq, dtype=np.float64)[:, 1:, :].sum((0, 1))
+    return bool(e[1] >= e[0])

@@ -58,6 +58,16 @@ class EstimateSettings:
         depth_prior: weight of the root depth prior (cost of a 2 cm mean depth drift).
         narrow_range_deg: hinges whose anatomical range is at most this wide (knee and
             elbow sideways tilt) get the full prior whatever the image says.
+        held_range_deg: without landmarks, hinges whose anatomical range is at most
+            this wide keep their spline (held with a thousand times the full prior):
+            80, the knees' and elbows' sideways tilts, the knees' twists and the hips'
+            abduction. Chosen on walk and run (keyframes every 15, 3 deg of noise, the
+            refinement taken whole: mean ratio 0.866 at 0 (none held), 0.859 holding
+            the 40-degree ones, 0.829 at 80, 0.829 at 100); fitted freely they drift to
+            mimic the large hinges of the same joint, which a 320x240 image cannot tell
+            apart.
+        landmark_held_range_deg: the same with landmarks (0 holds none: the landmarks
+            see the knees and hips, and cam01 chose the landmark defaults without it).
         knot_step: largest knot spacing after subdivision (frames).
         max_iter: iterations (function evaluations) per link solve.
         passes: sweeps over all levels.
@@ -96,6 +106,9 @@ class EstimateSettings:
         trust_z: how sure the self-check must be before it moves a link from the
             spline: the refinement's mean gain at the held-out keyframes must exceed
             this many standard errors (0: the least error decides).
+        trust_veto: keep the spline for every link when the self-check's cross-fitted
+            estimate (each fold scored with the choices of the other) is not better
+            than the spline at the held-out keyframes (:mod:`estimation.self_check`).
         landmark_weight: weight of the 2D landmark term when landmarks are given
             (:mod:`estimation.landmark_term`; 0 leaves them out). 3, chosen on the
             Pose2Sim recording's cam01 (joint positions); 0.3 gives better hinge angles
@@ -127,6 +140,8 @@ class EstimateSettings:
     prior: float = 0.5
     depth_prior: float = 1.0
     narrow_range_deg: float = 40.0
+    held_range_deg: float = 80.0
+    landmark_held_range_deg: float = 0.0
     knot_step: int = 5
     max_iter: int = 10
     passes: int = 1
@@ -148,6 +163,7 @@ class EstimateSettings:
     self_check: bool = True
     trust_weights: tuple[float, ...] = TRUST_WEIGHTS
     trust_z: float = TRUST_Z
+    trust_veto: bool = True
     landmark_weight: float = 3.0
     landmark_sigma: float = 0.02
     landmark_cap: float = 3.0
@@ -164,7 +180,7 @@ class EstimateSettings:
                     f"{name} must be one of {', '.join(allowed)}, got {getattr(self, name)!r}"
                 )
         for name in ("alpha", "beta", "silhouette", "cover", "luminance_robust", "prior",
-                     "depth_prior", "blur_px", "coarse_blur_px", "move_px", "search_deg", "search_root_deg",
+                     "depth_prior", "held_range_deg", "landmark_held_range_deg", "blur_px", "coarse_blur_px", "move_px", "search_deg", "search_root_deg",
                      "search_root_m", "search_smooth", "trust_z", "landmark_weight",
                      "landmark_direction_weight"):  # fmt: skip
             v = getattr(self, name)

@@ -170,7 +170,15 @@ def test_self_check_blends_each_link_between_spline_and_refinement(tiny: dict) -
                          LINK_DOFS[LINK_NAMES.index(t.link)].stop) + 1  # fmt: skip
         if t.weight == 0.0 and t.link != "pelvis":
             assert np.allclose(res.qpos[:, cols], res.spline_qpos[:, cols], atol=1e-12)
-        assert t.weight == TRUST_WEIGHTS[int(np.argmin(t.sq_errors))]
+        if not check.vetoed:
+            assert t.weight == TRUST_WEIGHTS[int(np.argmin(t.sq_errors))]
+        else:
+            assert t.weight == 0.0
+    # the veto, recomputed: each fold (one held-out key each) scored with the other's choice
+    ke = {t.link: np.asarray(t.key_errors) for t in check.trust}  # (2 keys, 2 candidates)
+    chosen = sum(ke[n][i, int(np.argmin(ke[n][1 - i]))] for n in LINK_NAMES[1:] for i in (0, 1))
+    spline = sum(ke[n][:, 0].sum() for n in LINK_NAMES[1:])
+    assert check.vetoed == bool(chosen >= spline)
     # the blend is linear in the control values: w = 0.5 lies halfway on every hinge
     ms = MotionSpline.from_keyframes(p.frames, p.qpos).subdivide_every(5)
     c = np.array(ms.spline.control)
@@ -182,3 +190,25 @@ def test_self_check_blends_each_link_between_spline_and_refinement(tiny: dict) -
                     LINK_DOFS[LINK_NAMES.index("thigh_l")].stop) + 1  # fmt: skip
     assert np.allclose(qh[:, hip], (q0[:, hip] + q1[:, hip]) / 2)
     assert np.allclose(qh[:, 7:10], q0[:, 7:10])  # the torso's joint kept
+
+
+def test_held_hinges_keep_their_spline(tiny: dict) -> None:
+    from bodymodel.ranges import joint_range_deg
+    from bodymodel.skeleton import HINGE_NAMES
+
+    span = {h: float(np.ptp(joint_range_deg(h))) for h in HINGE_NAMES}
+    held = [i for i, h in enumerate(HINGE_NAMES) if span[h] <= 80.0]
+    assert {HINGE_NAMES[i] for i in held} >= {"knee_l_x", "knee_l_z", "elbow_r_x", "hip_l_x"}
+    free = [i for i, h in enumerate(HINGE_NAMES) if span[h] > 80.0]
+
+    def moved(res, cols: list[int]) -> float:
+        c = np.array(cols) + 7
+        return float(np.degrees(np.abs(res.qpos[:, c] - res.spline_qpos[:, c])).max())
+
+    on = _run(tiny, method="patent", self_check=False, held_range_deg=80.0)
+    off = _run(tiny, method="patent", self_check=False, held_range_deg=0.0)
+    # held: a thousand times the full prior keeps them within a few hundredths of a
+    # degree, where freed they move ten times as far
+    assert moved(on, held) < 0.05 and moved(off, held) > 10 * moved(on, held), (
+        moved(on, held), moved(off, held))
+    assert moved(on, free) > 0.1

@@ -6,7 +6,14 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from estimation.self_check import choose_weight, held_out_folds, hinge_abs_deg, link_sq_errors
+from estimation.self_check import (
+    SelfCheck,
+    choose_weight,
+    held_out_folds,
+    hinge_abs_deg,
+    link_sq_errors,
+    vetoed,
+)
 
 
 def test_folds_alternate_over_the_inner_keyframes() -> None:
@@ -52,3 +59,20 @@ def test_link_errors_in_degrees_and_centimetres() -> None:
     est[:, 3:7] = Rotation.from_euler("z", 4.0, degrees=True).as_quat(scalar_first=True)
     assert link_sq_errors(est, truth, 0) == pytest.approx([25.0, 25.0])
     assert hinge_abs_deg(est, truth) == pytest.approx(2.0 / 30)
+
+
+def test_the_veto_weighs_the_cross_fitted_choices_against_the_spline() -> None:
+    # (fold, link, [spline, chosen]) squared errors; link 0 is the pelvis
+    e = np.zeros((2, 3, 2))
+    e[0, 1] = 10.0, 4.0  # fold 0 gains 6 on link 1
+    e[1, 2] = 5.0, 9.0  # fold 1 loses 4 on link 2: 15 against 13, a gain
+    assert not vetoed(e)
+    e[1, 2] = 5.0, 12.0  # loses 7: 15 against 16
+    assert vetoed(e)
+    e[1, 2] = 5.0, 11.0  # 15 against 15: no gain is no reason to leave the spline
+    assert vetoed(e)
+    e[:, 0] = 100.0, 0.0  # the pelvis does not count (it mixes cm and degrees)
+    assert vetoed(e)
+    line = SelfCheck(4, 2, 3.0, 3.5, 3.6, vetoed=True).summary()
+    assert line == ("self-check on 4 held-out keyframes: spline 3.00 deg, refined 3.50 deg; "
+                    "not better than the spline, so the spline is kept")  # fmt: skip
