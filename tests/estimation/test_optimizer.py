@@ -55,8 +55,9 @@ def test_never_worse_and_keys_stay_exact(tiny: dict) -> None:
     assert np.allclose(
         np.abs(np.einsum("ij,ij->i", res.qpos[p.frames, 3:7], p.qpos[:, 3:7])), 1, atol=1e-12
     )
-    # it moved something between the keys
-    assert np.abs(res.qpos - res.spline_qpos).max() > 1e-4
+    # the refinement moved something between the keys (what the result keeps of it is
+    # the self-check's choice)
+    assert np.abs(res.refined_qpos - res.spline_qpos).max() > 1e-4
 
 
 def test_seed_repeats_exactly(tiny: dict) -> None:
