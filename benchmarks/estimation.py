@@ -308,32 +308,55 @@ def hinge_abs_errors(spline: np.ndarray, whole: np.ndarray, truth: np.ndarray,
     return np.stack(e, 1).tolist()
 
 
-def replay(row: dict, z: float, veto: bool = True) -> float | None:
+def _unit_columns(per: str) -> list[np.ndarray]:
+    """Hinge indices (0..29) of each unit the self-check chooses for, the pelvis left out."""
+    if per == "hinge":
+        return [np.array([h]) for h in range(30)]
+    return [np.arange(LINK_DOFS[li].start, LINK_DOFS[li].stop) - 6
+            for li in range(1, len(LINK_NAMES))]  # fmt: skip
+
+
+def replay(row: dict, z: float, veto: bool = True, per: str | None = None) -> float | None:
     """The checked estimate's ``hinge_deg`` had the self-check used margin ``z``.
 
     From the row's held-out keyframe errors (the same rules as the estimator's,
-    :func:`~estimation.self_check.choose_weight`, weights 0 and 1, and with ``veto``
-    :func:`~estimation.self_check.vetoed` over the two folds) and its per-link errors of
-    spline and whole refinement; None for rows without them.
+    :func:`~estimation.self_check.choose_weight`, weights 0 and 1, per link or per hinge
+    (``per``; None: the estimator's default, or per link for rows without per-hinge
+    errors), and with ``veto``
+    :func:`~estimation.self_check.vetoed` over the two folds) and its errors of spline
+    and whole refinement per hinge (per link in rows written before those were
+    recorded: then only ``per="link"``); None for rows without them.
     """
     c = row.get("patent", {}).get("check") or {}
-    if "link_abs" not in c:
+    if per is None:  # the estimator's default; rows without per-hinge errors: per link
+        per = EstimateSettings().trust_per if "hinge_errors" in c else "link"
+    if "hinge_errors" in c:
+        sq = np.asarray(c["hinge_errors"], dtype=np.float64) ** 2  # (n_held, 30, 2)
+        groups = _unit_columns(per)
+        ke = [sq[:, g, :].sum(1) for g in groups]  # per unit (n_held, 2)
+        ab = np.asarray(c["hinge_abs"])
+        done = [ab[g, :].sum(0) for g in groups]
+        count = row["patent"]["check"]["link_abs"]["_count"][0]
+    elif "link_abs" in c and per == "link":
+        names = LINK_NAMES[1:]
+        ke = [np.asarray(c["key_errors"][n]) for n in names]
+        done = [np.asarray(c["link_abs"][n]) for n in names]
+        count = c["link_abs"]["_count"][0]
+    else:
         return None
-    la = c["link_abs"]
-    ke = {name: np.asarray(c["key_errors"][name]) for name in LINK_NAMES}
-    choice = {n: int(choose_weight(ke[n], (0.0, 1.0), z)) for n in LINK_NAMES[1:]}
+    choice = [int(choose_weight(e, (0.0, 1.0), z)) for e in ke]
     folds = held_out_folds(c["held_out"] + 2)
     if veto and len(folds) == 2:
         first = np.arange(len(folds[0]))
         idx = [first, np.arange(len(first), c["held_out"])]
-        crossed = np.zeros((2, len(LINK_NAMES), 2))
+        crossed = np.zeros((2, len(ke) + 1, 2))  # unit 0: the pelvis, left out
         for i in (0, 1):
-            for li, n in enumerate(LINK_NAMES[1:], start=1):
-                w = int(choose_weight(ke[n][idx[1 - i]], (0.0, 1.0), z))
-                crossed[i, li] = ke[n][idx[i], 0].sum(), ke[n][idx[i], w].sum()
+            for u, e in enumerate(ke, start=1):
+                w = int(choose_weight(e[idx[1 - i]], (0.0, 1.0), z))
+                crossed[i, u] = e[idx[i], 0].sum(), e[idx[i], w].sum()
         if vetoed(crossed):
-            choice = dict.fromkeys(choice, 0)
-    return sum(la[n][w] for n, w in choice.items()) / la["_count"][0]
+            choice = [0] * len(choice)
+    return float(sum(d[w] for d, w in zip(done, choice)) / count)
 
 
 def replay_lines(rows: list[dict], zs: list[float]) -> list[str]:
@@ -359,10 +382,17 @@ def replay_lines(rows: list[dict], zs: list[float]) -> list[str]:
     lines = []
     tuned = [i for i, r in enumerate(rows) if r["tuned"]]
     held = [i for i, r in enumerate(rows) if not r["tuned"]]
-    no_veto = [replay(r, zs[0], veto=False) / r["spline"]["hinge_deg"] for r in rows]
-    for label, sel in (("tuned", tuned), ("held-out", held)):
-        if sel:
-            lines.append(stats(f"replay z={zs[0]:g} without the veto {label}", sel, no_veto))
+    # the self-check's rules: per link or per hinge, with the veto or without it
+    for per in ("link", "hinge"):
+        for veto in (False, True):
+            alt = [replay(r, zs[0], veto, per) for r in rows]
+            if any(a is None for a in alt):
+                continue  # rows written before the per-hinge errors were recorded
+            alt = [a / r["spline"]["hinge_deg"] for a, r in zip(alt, rows)]
+            for label, sel in (("tuned", tuned), ("held-out", held)):
+                if sel:
+                    lines.append(stats(f"replay z={zs[0]:g} per {per}, "
+                                       f"{'with' if veto else 'without'} the veto {label}", sel, alt))  # fmt: skip
     for z in zs:
         for label, sel in (("tuned", tuned), ("held-out", held)):
             if sel:

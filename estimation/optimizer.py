@@ -72,7 +72,6 @@ import numpy as np
 
 from bodymodel.body import Body
 from bodymodel.camera import Camera
-from bodymodel.dynamics import LINK_DOFS
 from bodymodel.errors import InputError
 from bodymodel.render import BodyRenderer
 from bodymodel.skeleton import LINK_NAMES, links_at_level
@@ -86,7 +85,9 @@ from estimation.self_check import (
     choose_weight,
     held_out_folds,
     hinge_abs_deg,
-    link_sq_errors,
+    trust_units,
+    unit_channels,
+    unit_sq_errors,
     vetoed,
 )
 from estimation.settings import (
@@ -190,13 +191,13 @@ def _refine(run: _Run, s: EstimateSettings, fps: float, reports: list[LinkReport
 
 def blend_links(start: MotionSpline, refined: MotionSpline, weights: dict[str, float]
                 ) -> MotionSpline:  # fmt: skip
-    """Each link's channels moved from ``start`` towards ``refined`` by its weight.
+    """Each link's (or hinge's) channels moved from ``start`` towards ``refined`` by its weight.
 
     Args:
         start: the spline estimate.
         refined: the refinement of it (the same knots and base orientation).
-        weights: link name -> weight (0: the start, 1: the refinement); links not named
-            take the refinement.
+        weights: link or hinge name -> weight (0: the start, 1: the refinement); what
+            is not named takes the refinement.
 
     Returns:
         The blended motion spline: the curves are linear in their control values, so a
@@ -206,32 +207,35 @@ def blend_links(start: MotionSpline, refined: MotionSpline, weights: dict[str, f
     c0 = np.asarray(start.spline.control)
     c = np.array(refined.spline.control)
     for name, w in weights.items():
-        sl = LINK_DOFS[LINK_NAMES.index(name)]
+        sl = unit_channels(name)
         c[:, sl] = c0[:, sl] + w * (c[:, sl] - c0[:, sl])
     return refined.with_spline(refined.spline.with_control(c))
 
 
-def _self_check(folds: list[_Run], candidates: tuple[float, ...], z: float, veto: bool = True
-                ) -> tuple[dict[str, float], SelfCheck]:  # fmt: skip
-    """Each link's weight from the folds' held-out errors, and the figures of the check.
+def _self_check(folds: list[_Run], candidates: tuple[float, ...], z: float, veto: bool = True,
+                per: str = "hinge") -> tuple[dict[str, float], SelfCheck]:  # fmt: skip
+    """Each unit's weight from the folds' held-out errors, and the figures of the check.
 
-    For each link and fold, the link's own error at each held-out frame (deg^2, see
-    :func:`~estimation.self_check.link_sq_errors`) of each blend between the fold's
-    spline and its refinement; the real run takes, per link, the weight that
+    A unit is a link, or with ``per="hinge"`` a hinge (the pelvis stays one,
+    :func:`~estimation.self_check.trust_units`). For each unit and fold, the unit's own
+    error at each held-out frame (deg^2, see
+    :func:`~estimation.self_check.unit_sq_errors`) of each blend between the fold's
+    spline and its refinement; the real run takes, per unit, the weight that
     :func:`~estimation.self_check.choose_weight` picks from the folds' keyframes
     together. The figures are cross-fitted: each fold is scored with the weights the
     other fold's errors pick (a single fold with its own). With ``veto`` and two folds,
     when that cross-fitted squared hinge error summed over the links is not below the
     spline's, every weight becomes 0 (:func:`~estimation.self_check.vetoed`).
     """
-    # errs[i][li]: (n_held of fold i, len(candidates))
-    errs = [[np.stack([link_sq_errors(blend_links(f.ms0, f.ms, {name: w}).qpos(f.held),
-                                      f.held_qpos, li) for w in candidates], axis=1)
-             for li, name in enumerate(LINK_NAMES)] for f in folds]  # fmt: skip
+    units = trust_units(per)
+    # errs[i][u]: (n_held of fold i, len(candidates))
+    errs = [[np.stack([unit_sq_errors(blend_links(f.ms0, f.ms, {name: w}).qpos(f.held),
+                                      f.held_qpos, name) for w in candidates], axis=1)
+             for name in units] for f in folds]  # fmt: skip
 
     def pick(fold_ids: list[int]) -> dict[str, float]:
-        return {name: choose_weight(np.concatenate([errs[i][li] for i in fold_ids]),
-                                    candidates, z) for li, name in enumerate(LINK_NAMES)}  # fmt: skip
+        return {name: choose_weight(np.concatenate([errs[i][u] for i in fold_ids]),
+                                    candidates, z) for u, name in enumerate(units)}  # fmt: skip
 
     everyone = list(range(len(folds)))
     weights = pick(everyone)
@@ -239,19 +243,19 @@ def _self_check(folds: list[_Run], candidates: tuple[float, ...], z: float, veto
     spline = np.concatenate([f.ms0.qpos(f.held) for f in folds])
     whole = np.concatenate([f.ms.qpos(f.held) for f in folds])
     crossed = []
-    crossed_sq = np.zeros((len(folds), len(LINK_NAMES), 2))  # (fold, link, spline/chosen)
+    crossed_sq = np.zeros((len(folds), len(units), 2))  # (fold, unit, spline/chosen)
     for i, f in enumerate(folds):
         w_i = pick([j for j in everyone if j != i] or [i])
         crossed.append(blend_links(f.ms0, f.ms, w_i).qpos(f.held))
-        for li, name in enumerate(LINK_NAMES):
-            e = errs[i][li].sum(0)
-            crossed_sq[i, li] = e[0], e[candidates.index(w_i[name])]
+        for u, name in enumerate(units):
+            e = errs[i][u].sum(0)
+            crossed_sq[i, u] = e[0], e[candidates.index(w_i[name])]
     veto_all = veto and len(folds) > 1 and vetoed(crossed_sq)
     if veto_all:
         weights = dict.fromkeys(weights, 0.0)
     trust = []
-    for li, name in enumerate(LINK_NAMES):
-        e = np.concatenate([errs[i][li] for i in everyone])
+    for u, name in enumerate(units):
+        e = np.concatenate([errs[i][u] for i in everyone])
         trust.append(LinkTrust(name, weights[name], tuple(float(v) for v in e.sum(0)),
                                tuple(tuple(float(v) for v in row) for row in e)))  # fmt: skip
     signed = np.degrees(np.stack([spline[:, 7:] - truth[:, 7:], whole[:, 7:] - truth[:, 7:]], -1))
@@ -336,7 +340,8 @@ def estimate_motion(
     check = None
     ms = main.ms
     if folds:
-        weights, check = _self_check(folds, s.trust_weights, s.trust_z, s.trust_veto)
+        weights, check = _self_check(folds, s.trust_weights, s.trust_z, s.trust_veto,
+                                     s.trust_per)  # fmt: skip
         ms = blend_links(ms0, main.ms, weights)
         if progress:
             kept = [k for k, w in weights.items() if w < 1.0]

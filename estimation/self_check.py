@@ -62,6 +62,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from bodymodel.dynamics import LINK_DOFS
+from bodymodel.skeleton import HINGE_NAMES, LINK_NAMES
 
 TRUST_WEIGHTS: tuple[float, ...] = (0.0, 1.0)
 """Blends of a link's refinement with its start that the self-check chooses from by
@@ -113,12 +114,41 @@ def hinge_abs_deg(qpos: np.ndarray, truth: np.ndarray) -> float:
     return float(np.degrees(np.abs(qpos[:, 7:] - truth[:, 7:])).mean())
 
 
+TRUST_UNITS: tuple[str, ...] = ("link", "hinge")
+"""What the self-check chooses for (``EstimateSettings.trust_per``): each link's three
+hinges together, or each hinge alone (the pelvis' six channels are always one unit)."""
+
+
+def trust_units(per: str) -> tuple[str, ...]:
+    """The names the self-check chooses a weight for: the links, or the pelvis and the
+    30 hinges (``HINGE_NAMES``)."""
+    if per == "link":
+        return LINK_NAMES
+    return (LINK_NAMES[0], *HINGE_NAMES)
+
+
+def unit_channels(name: str) -> slice:
+    """The control channels (DOF indices, 0..35) of a link or a hinge by name."""
+    if name in LINK_NAMES:
+        return LINK_DOFS[LINK_NAMES.index(name)]
+    d = 6 + HINGE_NAMES.index(name)
+    return slice(d, d + 1)
+
+
+def unit_sq_errors(qpos: np.ndarray, truth: np.ndarray, name: str) -> np.ndarray:
+    """(F,) squared error (deg^2) of a link (:func:`link_sq_errors`) or of one hinge."""
+    if name in LINK_NAMES:
+        return link_sq_errors(qpos, truth, LINK_NAMES.index(name))
+    col = 7 + HINGE_NAMES.index(name)
+    return np.degrees(qpos[:, col] - truth[:, col]) ** 2
+
+
 @dataclass(frozen=True)
 class LinkTrust:
-    """The self-check's choice for one link.
+    """The self-check's choice for one link (or one hinge, with ``trust_per="hinge"``).
 
     Attributes:
-        link: the link's name.
+        link: the link's (or the hinge's) name.
         weight: the chosen blend (0: the spline, 1: the refinement).
         sq_errors: summed squared error (deg^2) at the held-out frames per candidate
             weight, over the folds (the order of :data:`TRUST_WEIGHTS`).
@@ -144,7 +174,8 @@ class SelfCheck:
         refined_deg: the same for the estimate with each link's trust chosen by the other
             fold (cross-fitted).
         whole_deg: the same for the refinement taken whole (every weight 1).
-        trust: per link, the weight the real run used and the errors behind it.
+        trust: per link (or per hinge, and the pelvis), the weight the real run used and
+            the errors behind it.
         seconds: time spent on the folds (s).
         vetoed: the cross-fitted choices did not beat the spline (:func:`vetoed`), so
             every link kept it.
@@ -218,13 +249,13 @@ def vetoed(crossed_sq: np.ndarray) -> bool:
     """Whether the cross-fitted choices fail to beat the spline (the veto).
 
     Args:
-        crossed_sq: (n_folds, n_links, 2) squared error (deg^2) summed over each fold's
-            held-out keyframes, per link (in ``LINK_NAMES`` order), of the spline (0)
-            and of the weight the other fold chose (1).
+        crossed_sq: (n_folds, n_units, 2) squared error (deg^2) summed over each fold's
+            held-out keyframes, per unit (:func:`trust_units`, the pelvis first), of the
+            spline (0) and of the weight the other fold chose (1).
 
     Returns:
-        True when the chosen estimate's error, summed over the folds and the hinged
-        links (the pelvis left out), is not below the spline's.
+        True when the chosen estimate's error, summed over the folds and the units but
+        the pelvis, is not below the spline's.
     """
     e = np.asarray(crossed_sq, dtype=np.float64)[:, 1:, :].sum((0, 1))
     return bool(e[1] >= e[0])

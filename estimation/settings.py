@@ -19,7 +19,7 @@ import numpy as np
 from bodymodel.errors import InputError
 from bodymodel.skeleton import LINK_NAMES
 from estimation import costs
-from estimation.self_check import TRUST_WEIGHTS, TRUST_Z, SelfCheck
+from estimation.self_check import TRUST_UNITS, TRUST_WEIGHTS, TRUST_Z, SelfCheck
 
 METHODS = ("spline", "luminance", "patent")
 OPTIMIZERS = ("scipy", "nlopt")
@@ -106,6 +106,8 @@ class EstimateSettings:
         trust_z: how sure the self-check must be before it moves a link from the
             spline: the refinement's mean gain at the held-out keyframes must exceed
             this many standard errors (0: the least error decides).
+        trust_per: what the self-check chooses a weight for: ``"hinge"`` (each hinge
+            alone, and the pelvis) or ``"link"`` (each link's hinges together).
         trust_veto: keep the spline for every link when the self-check's cross-fitted
             estimate (each fold scored with the choices of the other) is not better
             than the spline at the held-out keyframes (:mod:`estimation.self_check`).
@@ -164,6 +166,7 @@ class EstimateSettings:
     trust_weights: tuple[float, ...] = TRUST_WEIGHTS
     trust_z: float = TRUST_Z
     trust_veto: bool = True
+    trust_per: str = "hinge"
     landmark_weight: float = 3.0
     landmark_sigma: float = 0.02
     landmark_cap: float = 3.0
@@ -173,7 +176,8 @@ class EstimateSettings:
 
     def __post_init__(self) -> None:
         checks = (("method", METHODS), ("luminance", costs.LUMINANCE_FORMS),
-                  ("reference", costs.REFERENCES), ("optimizer", OPTIMIZERS))  # fmt: skip
+                  ("reference", costs.REFERENCES), ("optimizer", OPTIMIZERS),
+                  ("trust_per", TRUST_UNITS))  # fmt: skip
         for name, allowed in checks:
             if getattr(self, name) not in allowed:
                 raise InputError(

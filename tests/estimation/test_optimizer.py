@@ -158,7 +158,8 @@ def test_search_finds_a_knee_far_off_the_spline(tmp_path: Path) -> None:
 def test_self_check_blends_each_link_between_spline_and_refinement(tiny: dict) -> None:
     from bodymodel.dynamics import LINK_DOFS
     from estimation.optimizer import blend_links
-    from estimation.self_check import TRUST_WEIGHTS
+    from bodymodel.skeleton import HINGE_NAMES
+    from estimation.self_check import TRUST_WEIGHTS, unit_channels
 
     res = _run(tiny, method="patent", self_check=True)
     check = res.self_check
@@ -166,9 +167,11 @@ def test_self_check_blends_each_link_between_spline_and_refinement(tiny: dict) -
     p = tiny["poses"]
     # keyframes stay exact whatever the blend
     assert np.array_equal(res.qpos[p.frames, 7:], p.qpos[:, 7:])
+    # the default chooses per hinge (and the pelvis as a whole)
+    assert [t.link for t in check.trust] == ["pelvis", *HINGE_NAMES]
     for t in check.trust:
-        cols = np.arange(LINK_DOFS[LINK_NAMES.index(t.link)].start,
-                         LINK_DOFS[LINK_NAMES.index(t.link)].stop) + 1  # fmt: skip
+        sl = unit_channels(t.link)
+        cols = np.arange(sl.start, sl.stop) + 1
         if t.weight == 0.0 and t.link != "pelvis":
             assert np.allclose(res.qpos[:, cols], res.spline_qpos[:, cols], atol=1e-12)
         if not check.vetoed:
@@ -177,8 +180,8 @@ def test_self_check_blends_each_link_between_spline_and_refinement(tiny: dict) -
             assert t.weight == 0.0
     # the veto, recomputed: each fold (one held-out key each) scored with the other's choice
     ke = {t.link: np.asarray(t.key_errors) for t in check.trust}  # (2 keys, 2 candidates)
-    chosen = sum(ke[n][i, int(np.argmin(ke[n][1 - i]))] for n in LINK_NAMES[1:] for i in (0, 1))
-    spline = sum(ke[n][:, 0].sum() for n in LINK_NAMES[1:])
+    chosen = sum(ke[n][i, int(np.argmin(ke[n][1 - i]))] for n in HINGE_NAMES for i in (0, 1))
+    spline = sum(ke[n][:, 0].sum() for n in HINGE_NAMES)
     assert check.vetoed == bool(chosen >= spline)
     # the blend is linear in the control values: w = 0.5 lies halfway on every hinge
     ms = MotionSpline.from_keyframes(p.frames, p.qpos).subdivide_every(5)

@@ -148,10 +148,9 @@ def test_self_check_is_printed_and_reported(
     assert line and line[0].startswith("self-check on 2 held-out keyframes: spline ")
     check = json.loads(report.read_text())["self_check"]
     assert check["held_out"] == 2 and check["folds"] == 2
-    assert set(check["trust"]) == {
-        "pelvis", "torso", "head", "upper_arm_l", "forearm_l", "upper_arm_r", "forearm_r",
-        "thigh_l", "shank_l", "thigh_r", "shank_r",
-    }  # fmt: skip
+    from bodymodel.skeleton import HINGE_NAMES
+
+    assert list(check["trust"]) == ["pelvis", *HINGE_NAMES]  # per hinge, the pelvis whole
     assert all(t["weight"] in (0.0, 1.0) for t in check["trust"].values())
     spline_deg = float(line[0].split("spline ")[1].split(" deg")[0])
     assert abs(spline_deg - check["spline_deg"]) < 0.01
