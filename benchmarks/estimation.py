@@ -359,6 +359,47 @@ def replay(row: dict, z: float, veto: bool = True, per: str | None = None) -> fl
     return float(sum(d[w] for d, w in zip(done, choice)) / count)
 
 
+def cross_fitted_deg(row: dict, per: str) -> float | None:
+    """The self-check's refined figure (cross-fitted, mean absolute hinge error at the
+    held-out keyframes, deg) under the rule ``per``, from the row's per-hinge errors."""
+    c = row["patent"]["check"]
+    if "hinge_errors" not in c:
+        return None
+    err = np.asarray(c["hinge_errors"], dtype=np.float64)  # (n_held, 30, 2)
+    folds = held_out_folds(c["held_out"] + 2)
+    first = len(folds[0]) if folds else 0
+    idx = ([np.arange(first), np.arange(first, c["held_out"])] if len(folds) == 2
+           else [np.arange(c["held_out"])])  # fmt: skip
+    out = np.zeros(err.shape[:2])
+    for i, rows_i in enumerate(idx):
+        other = idx[1 - i] if len(idx) == 2 else rows_i
+        for g in _unit_columns(per):
+            w = int(choose_weight((err[other][:, g, :] ** 2).sum(1), (0.0, 1.0), 0.0))
+            out[np.ix_(rows_i, g)] = np.abs(err[rows_i][:, g, w])
+    return float(out.mean())
+
+
+def rewrite_row(row: dict, per: str, veto: bool) -> dict:
+    """The row as the self-check rule (``per``, ``veto``, margin 0) would have made it.
+
+    Exact for the hinge figures: the checked estimate's ``hinge_deg`` (:func:`replay`),
+    the ratio and the self-check's refined figure (:func:`cross_fitted_deg`); its
+    joint-position and occlusion figures are dropped (a replay cannot give them). Rows
+    without per-hinge errors are returned as they are.
+    """
+    if "hinge_errors" not in (row.get("patent", {}).get("check") or {}):
+        return row
+    r = json.loads(json.dumps(row))
+    p = r["patent"]
+    p["hinge_deg"] = replay(row, 0.0, veto, per)
+    p.pop("mpjpe_mm", None)
+    p.pop("occluded_deg", None)
+    p["check"]["refined_deg"] = cross_fitted_deg(row, per)
+    p["check"]["rule"] = f"per {per}, {'with' if veto else 'without'} the veto (replayed)"
+    r["ratio"] = p["hinge_deg"] / r["spline"]["hinge_deg"]
+    return r
+
+
 def replay_lines(rows: list[dict], zs: list[float]) -> list[str]:
     """Summary lines of the replayed checked estimate per margin, and a margin chosen
     leaving each clip family out.
@@ -535,6 +576,9 @@ def main(argv: list[str] | None = None) -> int:
                     "those rows are not run again, and are kept in the output")  # fmt: skip
     ap.add_argument("--replay", help="with --summary: margins z of the self-check "
                     "(comma-separated) to replay the checked estimate with")  # fmt: skip
+    ap.add_argument("--rule", help="with --summary: PER[,veto] (PER link or hinge) rewrites "
+                    "the rows' checked figures as that self-check rule would have made them "
+                    "(replayed, exact for the hinge figures)")  # fmt: skip
     ap.add_argument("--landmarks", type=float, metavar="PX",
                     help="give the estimate 2D landmarks of the true joints with PX pixels "
                     "of noise (an ideal pose model)")  # fmt: skip
@@ -544,6 +588,11 @@ def main(argv: list[str] | None = None) -> int:
     if args.summary:
         docs = [json.loads(Path(p).read_text()) for p in args.summary.split(",")]
         rows = {(r["motion"], r["every"], r["noise_deg"]): r for d in docs for r in d["rows"]}
+        if args.rule:
+            per, *rest = args.rule.split(",")
+            if per not in ("link", "hinge") or rest not in ([], ["veto"]):
+                raise SystemExit(f"--rule must be link or hinge, optionally ',veto': {args.rule!r}")
+            rows = {k: rewrite_row(r, per, bool(rest)) for k, r in rows.items()}
         print(summary(sorted(rows.values(), key=_row_order), docs[0]["methods"]))
         if args.replay:
             print(
