@@ -33,7 +33,9 @@ Per link the objective is a sum of squared residuals (see :mod:`estimation.costs
   person's pixels near the link that no other link covers pay their distance to the
   body's image (capped likewise);
 - prior towards the spline, per degree of freedom, weighted by how little the image
-  constrains it (:mod:`estimation.prior`);
+  constrains it (:mod:`estimation.prior`); without landmarks, the hinges with at most
+  ``held_range_deg`` (80) degrees of range (the knees' and elbows' sideways tilts, the
+  knees' twists, the hips' abduction) are held at their spline;
 - root depth: the pelvis' motion along the optical axis (which one camera hardly sees)
   is tied to the spline's.
 
@@ -51,8 +53,9 @@ fixed during one link's solve.
 
 The self-check (:mod:`estimation.self_check`, on by default) runs the same pass twice
 more, each time without half of the inner keyframes, and measures spline and
-refinement at the held-out ones; the result then takes, link by link, the refinement or
-the spline, whichever did better there (:func:`blend_links`).
+refinement at the held-out ones; the result then takes, hinge by hinge, the refinement
+or the spline, whichever did better there (:func:`blend_links`), and keeps the spline
+everywhere when those choices, scored cross-fitted, do not beat it (the veto).
 
 The modules, in the order they depend on each other: :mod:`estimation.settings`
 (settings and result types) <- :mod:`estimation.prior`, :mod:`estimation.search`,

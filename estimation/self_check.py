@@ -7,17 +7,20 @@ estimates without them and compares the result with them at the held-out frames:
   and end on one) are split in two alternating folds, so each is held out exactly once;
   with fewer than three keyframes there is nothing to hold out and no check. Every fold
   is estimated with the same settings as the real run, from the keyframes left in it.
-- **Trust per link.** For each link, each fold's result is scored with that link at
-  its spline and at its refinement (:data:`TRUST_WEIGHTS`: 0 keeps the spline, 1 takes
-  the refinement; blends in between are a setting), by the error at the held-out
-  frames of the link's own degrees of freedom (the three hinges of its joint; for the
-  pelvis its orientation, with 1 cm of position counted as 1 degree). A hinge's error
-  depends on its own channels only, so the links can be chosen apart; the refinement
-  scored is the whole pass, each link fitted given the refined links above it. The real
-  run's result takes, for each link, the choice with the least squared error summed
-  over the folds. So where the image misleads (a different motion behind the
-  keyframes, a link the camera cannot see), the link stays at the spline, and where it
-  helps, it is used.
+- **Trust per hinge.** For each hinge (``trust_per="hinge"``, the default; or each
+  link's three hinges together, ``"link"``), each fold's result is scored with that
+  hinge at its spline and at its refinement (:data:`TRUST_WEIGHTS`: 0 keeps the
+  spline, 1 takes the refinement; blends in between are a setting), by its error at
+  the held-out frames; the pelvis is one unit, its orientation and position (1 cm
+  counted as 1 degree). A hinge's error depends on its own channel only, so the hinges
+  can be chosen apart; the refinement scored is the whole pass, each link fitted given
+  the refined links above it. The real run's result takes, for each hinge, the choice
+  with the least squared error summed over the folds. So where the image misleads (a
+  different motion behind the keyframes, a link the camera cannot see), the hinge
+  stays at the spline, and where it helps, it is used. Per hinge rather than per link
+  because a link's refinement often gains on its flexion and loses on its other two
+  hinges (the Mixamo walk's left shoulder: flexion unchanged, abduction 2.6 -> 5.3
+  degrees).
 - **Why not blends by default.** With half the keyframes the spline is much worse than
   with all of them, while the image's error stays what it is; a blend of two estimates
   with unrelated errors then beats both at the held-out frames, and the fold picks it,
