@@ -157,8 +157,8 @@ def test_search_finds_a_knee_far_off_the_spline(tmp_path: Path) -> None:
 
 def test_self_check_blends_each_link_between_spline_and_refinement(tiny: dict) -> None:
     from bodymodel.dynamics import LINK_DOFS
-    from estimation.optimizer import blend_links
     from bodymodel.skeleton import HINGE_NAMES
+    from estimation.optimizer import blend_links
     from estimation.self_check import TRUST_WEIGHTS, unit_channels
 
     res = _run(tiny, method="patent", self_check=True)
