@@ -347,8 +347,14 @@ def estimate_motion(
                                      s.trust_per)  # fmt: skip
         ms = blend_links(ms0, main.ms, weights)
         if progress:
-            kept = [k for k, w in weights.items() if w < 1.0]
-            print(f"self-check: image trusted less for {', '.join(kept) or 'no link'}",
-                  file=sys.stderr)  # fmt: skip
+            # only what the refinement moved (kept links and held hinges did not move)
+            c0, c1 = np.asarray(ms0.spline.control), np.asarray(main.ms.spline.control)
+            moved = [k for k in weights
+                     if np.abs(c1[:, unit_channels(k)] - c0[:, unit_channels(k)]).max() > 1e-9]  # fmt: skip
+            kept = [k for k in moved if weights[k] < 1.0]
+            what = "no veto" if not check.vetoed else "the veto keeps the spline"
+            unit = "hinges" if s.trust_per == "hinge" else "links"
+            print(f"self-check ({what}): of the {len(moved)} {unit} the refinement moved, the "
+                  f"spline kept for {len(kept)}: {', '.join(kept) or 'none'}", file=sys.stderr)  # fmt: skip
     return EstimateResult(ms.qpos(all_frames), spline_qpos, reports, time.perf_counter() - start,
                           renders, s, check, main.ms.qpos(all_frames), main.seconds)  # fmt: skip
