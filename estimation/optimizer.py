@@ -347,10 +347,11 @@ def estimate_motion(
                                      s.trust_per)  # fmt: skip
         ms = blend_links(ms0, main.ms, weights)
         if progress:
-            # only what the refinement moved (kept links and held hinges did not move)
+            # only what the refinement moved, by more than 1e-3 rad (0.06 deg) or 1 mm:
+            # the kept links and the held hinges do not count
             c0, c1 = np.asarray(ms0.spline.control), np.asarray(main.ms.spline.control)
             moved = [k for k in weights
-                     if np.abs(c1[:, unit_channels(k)] - c0[:, unit_channels(k)]).max() > 1e-9]  # fmt: skip
+                     if np.abs(c1[:, unit_channels(k)] - c0[:, unit_channels(k)]).max() > 1e-3]  # fmt: skip
             kept = [k for k in moved if weights[k] < 1.0]
             what = "no veto" if not check.vetoed else "the veto keeps the spline"
             unit = "hinges" if s.trust_per == "hinge" else "links"
