@@ -246,7 +246,8 @@ class LinkProblem:
         """The cover block (:mod:`estimation.cover_term`), or None when it is off."""
         self.cover: CoverTargets | None = None
         self.cover_block = None
-        if settings.cover <= 0 or terms.cache.mask is None:
+        weight = settings.cover if terms.landmarks is None else settings.landmark_cover
+        if weight <= 0 or terms.cache.mask is None:
             return
         rng = np.random.default_rng(settings.seed + 104729 * link)
         self.cover = cover_targets(terms.fg, terms.cache.mask, self.sub, 3 * self.sil_cap,
@@ -261,7 +262,7 @@ class LinkProblem:
         uv, _ = terms.camera.project(wp[:, self.cover_cols])
         self.cover_gap = sample_gap_px(np.nan_to_num(uv, nan=-1e3), self.cover)
         n_f, n_m = self.cover.weight.shape
-        coef = np.sqrt(settings.cover * self.cover.weight / self.cover.total).ravel()
+        coef = np.sqrt(weight * self.cover.weight / self.cover.total).ravel()
         self.cover_block = ("cover", coef, [(1.0, np.repeat(np.arange(n_f), n_m),
                                              np.tile(np.arange(n_m), n_f))])  # fmt: skip
 

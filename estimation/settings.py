@@ -53,6 +53,9 @@ class EstimateSettings:
         cover: weight of the cover term (:mod:`estimation.cover_term`: the person's
             pixels a link should cover and does not pay their distance to it; the
             silhouette's other side), in the silhouette's units; 0 leaves it out.
+        landmark_cover: the cover term's weight when there are landmarks: 0 (off),
+            chosen on Pose2Sim cam01: 61 mm PA-MPJPE with it at 1 and at 0, and 1.31
+            against 0.82 s per frame (one other process beside each).
         cover_pixels: the most silhouette pixels per frame the cover term draws.
         prior: strength of the sensitivity-weighted prior towards the spline.
         depth_prior: weight of the root depth prior (cost of a 2 cm mean depth drift).
@@ -137,6 +140,7 @@ class EstimateSettings:
     spline_links: tuple[str, ...] = ("torso", "head")
     landmark_spline_links: tuple[str, ...] = ()
     cover: float = 1.0
+    landmark_cover: float = 0.0
     luminance_robust: float = 1.0
     cover_pixels: int = 48
     prior: float = 0.5
@@ -183,7 +187,7 @@ class EstimateSettings:
                 raise InputError(
                     f"{name} must be one of {', '.join(allowed)}, got {getattr(self, name)!r}"
                 )
-        for name in ("alpha", "beta", "silhouette", "cover", "luminance_robust", "prior",
+        for name in ("alpha", "beta", "silhouette", "cover", "landmark_cover", "luminance_robust", "prior",
                      "depth_prior", "held_range_deg", "landmark_held_range_deg", "blur_px", "coarse_blur_px", "move_px", "search_deg", "search_root_deg",
                      "search_root_m", "search_smooth", "trust_z", "landmark_weight",
                      "landmark_direction_weight"):  # fmt: skip

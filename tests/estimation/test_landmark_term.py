@@ -75,6 +75,9 @@ def test_landmarks_improve_the_estimate(walk: dict) -> None:
         if targets is not None:
             assert all(r.cost_after <= r.cost_before for r in res.links)
             assert all("landmarks" in r.terms_after for r in res.links)
+        # the cover term is on without landmarks and off with them (landmark_cover 0)
+        covered = {r.link for r in res.links if "cover" in r.terms_after}
+        assert (covered == set()) if targets is not None else covered, covered
     spline = evaluate_qpos(res.spline_qpos, walk["truth"], p.frames)
     assert out["with"].mpjpe_mm < 0.75 * min(out["without"].mpjpe_mm, spline.mpjpe_mm), (
         out,
