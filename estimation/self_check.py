@@ -29,14 +29,16 @@ estimates without them and compares the result with them at the held-out frames:
   error within 0.1 degrees; on a video of a different motion behind the keyframes
   (``tests/estimation/test_generalise.py``) half blends came out 25 % worse than the
   spline, the choice between the two alone stays within 10 %.
-- **The veto.** Chosen link by link, the refinement can still lose as a whole: each
-  link's choice errs now and then, and at the user's spacing the spline is better than
-  at the folds' doubled one. So the choices are scored cross-fitted too (below), as
-  squared hinge error summed over the links (the pelvis, whose error mixes centimetres
-  and degrees, left out), and when they do not beat the spline there, every link keeps
-  the spline (``trust_veto``, :func:`vetoed`). Replayed on the 81 benchmark rows at the
-  defaults of the time: chosen on walk and run it costs their mean ratio 0.825 -> 0.831;
-  on the other rows, held-out rows above 1.0 go from 13 to 4 (mean 0.920 -> 0.923).
+- **The veto.** Chosen hinge by hinge, the refinement can still lose as a whole: each
+  choice errs now and then, and at the user's spacing the spline is better than at the
+  folds' doubled one. So the choices are scored cross-fitted too (below), as squared
+  hinge error summed over the hinges (the pelvis, whose error mixes centimetres and
+  degrees, left out), and when they do not beat the spline there, every hinge keeps the
+  spline (``trust_veto``, :func:`vetoed`). Over the 96 benchmark rows (replayed): on
+  walk and run, which chose everything else, it costs the mean ratio 0.810 -> 0.823, so
+  they would not have chosen it; it is there for the target that no row be worse than
+  its spline: on the other rows, those above 1.0 go from 21 to 5 and the worst from
+  1.588 to 1.129 (mean 0.903 -> 0.891).
 - **Cross-fitted figures.** Each fold is scored with the choices that the *other*
   fold's errors make, and the figures reported are the folds' errors at their held-out
   frames with those choices: a choice is never scored on the frames that made it, so
