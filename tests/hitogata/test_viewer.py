@@ -137,14 +137,16 @@ def test_viewer_under_xvfb_plays_and_keys_change_the_frame(tmp_path) -> None:
             window = _xdotool(display, "search", "--name", "MuJoCo").split("\n")[0]
             time.sleep(0.3)
         assert window, f"no viewer window: {viewer.stderr.read() if viewer.poll() else ''}"
-        # let it play: wait until the screen changes between two grabs (a loaded
-        # machine can take seconds to draw the first frames; a fixed wait then flakes)
-        first = _screenshot(display, tmp_path / "w.png")
-        deadline = time.monotonic() + 30
-        while time.monotonic() < deadline:
+        # let it play: wait until the screen has changed twice between grabs (a loaded
+        # machine can take seconds to draw the first frames, and the first change can be
+        # that first drawing, still at frame 0; a fixed wait then flakes)
+        last = _screenshot(display, tmp_path / "w.png").astype(int)
+        changes, deadline = 0, time.monotonic() + 30
+        while changes < 2 and time.monotonic() < deadline:
             time.sleep(0.5)
-            if np.abs(_screenshot(display, tmp_path / "w.png").astype(int) - first).any():
-                break
+            shot = _screenshot(display, tmp_path / "w.png").astype(int)
+            changes += int(np.abs(shot - last).any())
+            last = shot
         time.sleep(0.5)
         _xdotool(display, "windowfocus", window)
         for key in ("space", "Right", "Right", "Right"):
