@@ -54,6 +54,8 @@ rows that JSON files already hold.
 from __future__ import annotations
 
 import argparse
+import copy
+import itertools
 import json
 import os
 import sys
@@ -73,7 +75,6 @@ sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 
 from bodymodel.body import Body, get_body  # noqa: E402
 from bodymodel.camera import Camera  # noqa: E402
-from bodymodel.dynamics import LINK_DOFS  # noqa: E402
 from bodymodel.motion import Motion  # noqa: E402
 from bodymodel.poses import PoseSet, load_poses  # noqa: E402
 from bodymodel.retarget import import_motion  # noqa: E402
@@ -83,7 +84,13 @@ from estimation.evaluate import evaluate_qpos  # noqa: E402
 from estimation.landmark_term import LandmarkTargets  # noqa: E402
 from estimation.optimizer import EstimateSettings, estimate_motion  # noqa: E402
 from estimation.procedural import PROCEDURAL  # noqa: E402
-from estimation.self_check import choose_weight, held_out_folds, vetoed  # noqa: E402
+from estimation.self_check import (  # noqa: E402
+    choose_weight,
+    held_out_folds,
+    trust_units,
+    unit_channels,
+    vetoed,
+)
 from estimation.synth import (  # noqa: E402
     VIEWS,
     SynthResult,
@@ -283,19 +290,18 @@ def link_abs_errors(spline: np.ndarray, whole: np.ndarray, truth: np.ndarray,
                     key_frames: np.ndarray) -> dict[str, list[float]]:  # fmt: skip
     """Per link, summed absolute hinge error (deg) of spline and whole refinement.
 
-    Over the non-keyframes and the link's three hinges; divided by 30 times the number
-    of non-keyframes, the sum over links is ``hinge_deg``. A checked estimate takes each
-    link from one of the two, so :func:`replay` rebuilds its ``hinge_deg`` for any
-    decision rule exactly (the pelvis has no hinges: it only counts through its
-    children's fit, which the replay cannot see, and is left out).
+    Over the non-keyframes and the link's three hinges (the sums of
+    :func:`hinge_abs_errors` by link); divided by 30 times the number of non-keyframes,
+    the sum over links is ``hinge_deg``. A checked estimate takes each link from one of
+    the two, so :func:`replay` rebuilds its ``hinge_deg`` for any decision rule exactly
+    (the pelvis has no hinges: it only counts through its children's fit, which the
+    replay cannot see, and is left out).
     """
-    rest = np.setdiff1d(np.arange(len(truth)), key_frames)
-    out = {}
-    for li, name in enumerate(LINK_NAMES[1:], start=1):
-        cols = np.arange(LINK_DOFS[li].start, LINK_DOFS[li].stop) + 1
-        out[name] = [float(np.degrees(np.abs(q[rest][:, cols] - truth[rest][:, cols])).sum())
-                     for q in (spline, whole)]  # fmt: skip
-    out["_count"] = [float(30 * len(rest))] * 2
+    per_hinge = np.asarray(hinge_abs_errors(spline, whole, truth, key_frames))
+    out = {name: per_hinge[cols].sum(0).tolist()
+           for name, cols in zip(LINK_NAMES[1:], _unit_columns("link"))}  # fmt: skip
+    n_rest = len(np.setdiff1d(np.arange(len(truth)), key_frames))
+    out["_count"] = [float(30 * n_rest)] * 2
     return out
 
 
@@ -310,10 +316,15 @@ def hinge_abs_errors(spline: np.ndarray, whole: np.ndarray, truth: np.ndarray,
 
 def _unit_columns(per: str) -> list[np.ndarray]:
     """Hinge indices (0..29) of each unit the self-check chooses for, the pelvis left out."""
-    if per == "hinge":
-        return [np.array([h]) for h in range(30)]
-    return [np.arange(LINK_DOFS[li].start, LINK_DOFS[li].stop) - 6
-            for li in range(1, len(LINK_NAMES))]  # fmt: skip
+    chans = [unit_channels(name) for name in trust_units(per)[1:]]
+    return [np.arange(sl.start, sl.stop) - 6 for sl in chans]  # DOF index = hinge + 6
+
+
+def _fold_rows(n_held: int) -> list[np.ndarray]:
+    """Rows of each fold in a check's held-out keyframes (the folds one after the other)."""
+    folds = held_out_folds(n_held + 2)
+    sizes = np.cumsum([0, *(len(f) for f in folds)])
+    return [np.arange(a, b) for a, b in itertools.pairwise(sizes)]
 
 
 def replay(row: dict, z: float, veto: bool = True, per: str | None = None) -> float | None:
@@ -345,10 +356,8 @@ def replay(row: dict, z: float, veto: bool = True, per: str | None = None) -> fl
     else:
         return None
     choice = [int(choose_weight(e, (0.0, 1.0), z)) for e in ke]
-    folds = held_out_folds(c["held_out"] + 2)
-    if veto and len(folds) == 2:
-        first = np.arange(len(folds[0]))
-        idx = [first, np.arange(len(first), c["held_out"])]
+    idx = _fold_rows(c["held_out"])
+    if veto and len(idx) == 2:
         crossed = np.zeros((2, len(ke) + 1, 2))  # unit 0: the pelvis, left out
         for i in (0, 1):
             for u, e in enumerate(ke, start=1):
@@ -366,10 +375,7 @@ def cross_fitted_deg(row: dict, per: str) -> float | None:
     if "hinge_errors" not in c:
         return None
     err = np.asarray(c["hinge_errors"], dtype=np.float64)  # (n_held, 30, 2)
-    folds = held_out_folds(c["held_out"] + 2)
-    first = len(folds[0]) if folds else 0
-    idx = ([np.arange(first), np.arange(first, c["held_out"])] if len(folds) == 2
-           else [np.arange(c["held_out"])])  # fmt: skip
+    idx = _fold_rows(c["held_out"]) or [np.arange(c["held_out"])]
     out = np.zeros(err.shape[:2])
     for i, rows_i in enumerate(idx):
         other = idx[1 - i] if len(idx) == 2 else rows_i
@@ -389,7 +395,7 @@ def rewrite_row(row: dict, per: str, veto: bool) -> dict:
     """
     if "hinge_errors" not in (row.get("patent", {}).get("check") or {}):
         return row
-    r = json.loads(json.dumps(row))
+    r = copy.deepcopy(row)
     p = r["patent"]
     p["hinge_deg"] = replay(row, 0.0, veto, per)
     p.pop("mpjpe_mm", None)
