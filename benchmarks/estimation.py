@@ -357,7 +357,9 @@ def replay(row: dict, z: float, veto: bool = True, per: str | None = None) -> fl
         return None
     choice = [int(choose_weight(e, (0.0, 1.0), z)) for e in ke]
     idx = _fold_rows(c["held_out"])
-    if veto and len(idx) == 2:
+    if veto and len(idx) < 2:  # one fold: nothing cross-checks its choices
+        choice = [0] * len(choice)
+    elif veto:
         crossed = np.zeros((2, len(ke) + 1, 2))  # unit 0: the pelvis, left out
         for i in (0, 1):
             for u, e in enumerate(ke, start=1):

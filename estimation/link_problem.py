@@ -2,11 +2,13 @@
 
 :class:`LinkProblem` holds, for the link being fitted and the frames 0 .. F-1,
 
-- the model: the link's (nr * nch,) control values ``x`` (nr control rows that move,
-  nch channels: 6 for the root, position in m and a rotation correction vector in
-  rad relative to the spline's own orientation; 3 hinge angles in rad for any other
-  link) give (F, nch) channel values, the link's world rotation and origin per frame, and the world positions of
-  its surface samples (held in the link's frame);
+- the model: the link's (nr * nmv,) control values ``x`` (nr control rows that move,
+  nmv of its nch channels: 6 for the root, position in m and a rotation correction
+  vector in rad relative to the spline's own orientation; 3 hinge angles in rad for any
+  other link, less the held ones, whose anatomical range is at most ``held_range_deg``:
+  they keep their values and cost the solve nothing) give (F, nch) channel values, the
+  link's world rotation and origin per frame, and the world positions of its surface
+  samples (held in the link's frame);
 - the residuals (see :mod:`estimation.costs`): luminance (``beta``), silhouette
   (samples that fall off the person's silhouette or out of the image pay their
   distance, capped at 5 pixels), torque (``alpha``, N m), the prior towards the spline
@@ -34,7 +36,8 @@ from scipy.spatial.transform import Rotation
 
 from bodymodel.dynamics import LINK_DOFS
 from bodymodel.kinematics import link_poses
-from bodymodel.skeleton import LINK_NAMES, LINKS
+from bodymodel.ranges import joint_range_deg
+from bodymodel.skeleton import DOF_NAMES, LINK_NAMES, LINKS
 from estimation import costs
 from estimation.costs import robust_residuals, robust_slope
 from estimation.cover_term import CoverTargets, cover_residuals, cover_targets, sample_gap_px
@@ -121,6 +124,12 @@ class LinkProblem:
         self.ch = np.concatenate(
             [np.arange(LINK_DOFS[j].start, LINK_DOFS[j].stop) for j in self.free_links]
         )
+        # the channels the solve moves (indices into ch): all but the held hinges, those
+        # of at most held_range_deg of anatomical range, which keep their values
+        held = settings.held_range_deg if terms.landmarks is None else settings.landmark_held_range_deg
+        self.mv = np.flatnonzero([d < 6 or np.ptp(joint_range_deg(DOF_NAMES[d])) > held
+                                  for d in self.ch])  # fmt: skip
+        self.nmv = len(self.mv)
         self.ch_of = {}
         col = 0
         for j in self.free_links:
@@ -132,9 +141,11 @@ class LinkProblem:
         self.bf = basis[:, self.rows]
         control = np.array(spline.control)
         self.control = control
-        self.x0 = control[np.ix_(self.rows, self.ch)].ravel()
-        self.xs = np.asarray(ms0.spline.control)[np.ix_(self.rows, self.ch)].ravel()
-        self.base = basis @ control[:, self.ch] - self.bf @ control[np.ix_(self.rows, self.ch)]
+        moving = self.ch[self.mv]
+        self.x0 = control[np.ix_(self.rows, moving)].ravel()
+        self.xs = np.asarray(ms0.spline.control)[np.ix_(self.rows, moving)].ravel()
+        self.base = basis @ control[:, self.ch]
+        self.base[:, self.mv] -= self.bf @ control[np.ix_(self.rows, moving)]
         self.qpos = ms.qpos(self.frames)
         pos, rot = link_poses(body, self.qpos)
         self.base_rot = ms.base_rotation(self.frames)
@@ -188,15 +199,10 @@ class LinkProblem:
                 terms.camera,
                 wp[:, cols],
                 wn[:, cols],
-                terms.cache.other_depth(d),
+                terms.cache.occluders(d),
                 min_cos=settings.min_cos,
             )
-            seen = visibility(
-                terms.camera,
-                wp[:, cols],
-                wn[:, cols],
-                np.full(terms.cache.depth.shape, np.inf, np.float32),
-            )
+            seen = visibility(terms.camera, wp[:, cols], wn[:, cols], None)
             frac = v.sum(1) / np.maximum(seen.sum(1), 1)
             vis[:, cols] = v
             weight[:, cols] = frac[:, None]
@@ -235,9 +241,8 @@ class LinkProblem:
         def luminance(x: np.ndarray) -> np.ndarray:
             return self._lum_residuals(self._quantities(self._values(x)))
 
-        held = settings.held_range_deg if terms.landmarks is None else settings.landmark_held_range_deg
-        pw = prior_weights(settings, link, self.ch, self.rows, ms.spline.key, self.x0, luminance,
-                           knot_w, held)  # fmt: skip
+        pw = prior_weights(settings, link, moving, self.rows, ms.spline.key, self.x0, luminance,
+                           knot_w)  # fmt: skip
         self.prior_w, self.stiffness, self.narrow = pw.weights, pw.stiffness, pw.narrow
         self.depth_w = float(np.sqrt(settings.depth_prior / nr) / 0.02) if link == 0 else 0.0
 
@@ -306,8 +311,10 @@ class LinkProblem:
     # --- the model --------------------------------------------------------------------
 
     def _values(self, x: np.ndarray) -> np.ndarray:
-        """(F, nch) this link's channel values for control values ``x``."""
-        return self.base + self.bf @ x.reshape(len(self.rows), len(self.ch))
+        """(F, nch) this link's channel values for (nr * nmv,) control values ``x``."""
+        values = self.base.copy()
+        values[:, self.mv] += self.bf @ x.reshape(len(self.rows), self.nmv)
+        return values
 
     def _poses(self, values: np.ndarray) -> dict[int, tuple[np.ndarray, np.ndarray]]:
         """World (F, 3, 3) rotation and (F, 3) origin of each free link."""
@@ -438,7 +445,7 @@ class LinkProblem:
         parts.append(self.prior_w * (x - self.xs))
         if self.link == 0:
             axis = self.t.camera.rotation[:, 2]
-            dx = (x - self.xs).reshape(len(self.rows), len(self.ch))[:, 0:3]
+            dx = (x - self.xs).reshape(len(self.rows), self.nmv)[:, 0:3]
             parts.append(self.depth_w * (dx @ axis))
         return np.concatenate(parts)
 
@@ -451,12 +458,12 @@ class LinkProblem:
         image column; the torque of frame f depends on frames f-1..f+1, so three probes
         per channel (frames in three classes mod 3) give the torque columns.
         """
-        nch = len(self.ch)
+        nch = self.nmv  # parameters per control row; k-th moves channel mv[k]
         values = self._values(x)
         q0 = self._quantities(values)
         h = 1e-4
         dq = []
-        for c in range(nch):
+        for c in self.mv:
             vp = values.copy()
             vp[:, c] += h
             qp = self._quantities(vp)
@@ -487,10 +494,10 @@ class LinkProblem:
             tau0 = self._torque_values(values)
             g = np.arange(self.n_frames - 2)
             nj = tau0.shape[1]
-            for c in range(nch):
+            for c, ch in enumerate(self.mv):
                 for k in range(3):
                     vp = values.copy()
-                    vp[np.arange(self.n_frames) % 3 == k, c] += h
+                    vp[np.arange(self.n_frames) % 3 == k, ch] += h
                     dtau = self.tau_scale * (self._torque_values(vp) - tau0) / h
                     fk = g + ((k - g) % 3)  # the frame of class k among g, g+1, g+2
                     w, ctrl = self.nz_w[fk], self.nz_rows[fk]
@@ -598,7 +605,7 @@ class LinkProblem:
             res = least_squares(self.residuals, xs, jac=self.jacobian, method="trf",
                                 tr_solver="lsmr", x_scale="jac", max_nfev=self.s.max_iter,
                                 ftol=1e-4, xtol=1e-6)  # fmt: skip
-            x, nfev = res.x, int(res.nfev + (res.njev or 0) * (len(self.ch) + 1))
+            x, nfev = res.x, int(res.nfev + (res.njev or 0) * (self.nmv + 1))
         c1 = self.cost(x)
         if not c1 <= c0:  # never worse than the start (also catches NaN)
             x, c1 = x0, c0
@@ -619,7 +626,7 @@ class LinkProblem:
         opt.set_min_objective(f)
         step = np.full(n, 0.01)
         if self.link == 0:
-            step = np.where(np.arange(n) % len(self.ch) < 3, 0.005, 0.01)
+            step = np.where(np.arange(n) % self.nmv < 3, 0.005, 0.01)
         opt.set_initial_step(step)
         opt.set_maxeval(2 * n + 1 + self.s.max_iter * n)
         opt.set_ftol_rel(1e-4)
@@ -632,5 +639,5 @@ class LinkProblem:
     def updated(self, x: np.ndarray) -> MotionSpline:
         """The motion spline with this link's control values set to ``x``."""
         c = self.control.copy()
-        c[np.ix_(self.rows, self.ch)] = x.reshape(len(self.rows), len(self.ch))
+        c[np.ix_(self.rows, self.ch[self.mv])] = x.reshape(len(self.rows), self.nmv)
         return self.ms.with_spline(self.ms.spline.with_control(c))

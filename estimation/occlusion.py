@@ -15,6 +15,7 @@ previous self.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import cv2
@@ -188,11 +189,17 @@ def sample_pixels(image: np.ndarray, uv: np.ndarray) -> np.ndarray:
     return (a * (1 - du) + b * du) * (1 - dv) + (c * (1 - du) + d * du) * dv
 
 
+Occluders = np.ndarray | Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray] | None
+"""What may hide samples: an (F, H, W) depth image (m, inf: nothing), a function of
+(frame, row, column) index arrays that gives that depth (:meth:`DepthCache.occluders`),
+or None (nothing)."""
+
+
 def visibility(
     camera: Camera,
     points: np.ndarray,
     normals: np.ndarray,
-    other_depth: np.ndarray,
+    other_depth: Occluders,
     tol_m: float = DEPTH_TOL_M,
     min_cos: float = 0.0,
 ) -> np.ndarray:
@@ -202,7 +209,7 @@ def visibility(
         camera: the camera.
         points: (F, N, 3) world points (m).
         normals: (F, N, 3) world normals.
-        other_depth: (F, H, W) depth of what may hide the samples (m, inf: nothing).
+        other_depth: what may hide the samples (:data:`Occluders`).
         tol_m: z-test slack (m).
         min_cos: least cosine between the normal and the direction to the camera;
             above 0 it drops grazing samples, whose pixels mix with what lies behind.
@@ -222,8 +229,10 @@ def visibility(
     )
     ui = np.clip(np.rint(np.nan_to_num(uv[..., 0])), 0, camera.width - 1).astype(np.int64)
     vi = np.clip(np.rint(np.nan_to_num(uv[..., 1])), 0, camera.height - 1).astype(np.int64)
-    fi = np.arange(len(points))[:, None]
-    occluder = other_depth[fi, vi, ui]
+    if other_depth is None:
+        return facing & inside
+    fi = np.broadcast_to(np.arange(len(points))[:, None], ui.shape)
+    occluder = other_depth(fi, vi, ui) if callable(other_depth) else other_depth[fi, vi, ui]
     return facing & inside & (z <= occluder + tol_m)
 
 
@@ -261,7 +270,7 @@ def visible_fractions(
         pts, nrm = world_samples(rot[:, li], pos[:, li], s)
         other = np.where(mask == li, np.inf, depth)
         vis = visibility(camera, pts, nrm, other)
-        all_visible = visibility(camera, pts, nrm, np.full_like(depth, np.inf))
+        all_visible = visibility(camera, pts, nrm, None)
         n = all_visible.sum(1)
         out[:, li] = np.where(n > 0, vis.sum(1) / np.maximum(n, 1), 0.0)
     return out
@@ -316,6 +325,31 @@ class DepthCache:
         self.renders += len(todo)
         return todo
 
+    def occluders(self, link: int) -> Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]:
+        """:meth:`other_depth` at given pixels only: a function of (frame, row, column)
+        index arrays (any one shape) that gives the depth there.
+
+        The minimum over each pixel's window, gathered from the cache: where a link's
+        samples fall is all a visibility test needs, and that is some hundred pixels of
+        a frame's 77 thousand (at 320x240). Equal to :meth:`other_depth` at those pixels
+        (indices beyond the edge are clamped, which the minimum does not notice).
+        """
+        assert self.depth is not None and self.mask is not None
+        depth, mask, m = self.depth, self.mask, self.margin_px
+        h, w = depth.shape[1:]
+
+        def at(fi: np.ndarray, vi: np.ndarray, ui: np.ndarray) -> np.ndarray:
+            out = np.full(np.shape(vi), np.inf, np.float32)
+            for dv in range(-m, m + 1):
+                v = np.clip(vi + dv, 0, h - 1)
+                for du in range(-m, m + 1):
+                    u = np.clip(ui + du, 0, w - 1)
+                    d = np.where(mask[fi, v, u] == link, np.float32(np.inf), depth[fi, v, u])
+                    np.minimum(out, d, out=out)
+            return out
+
+        return at
+
     def other_depth(self, link: int) -> np.ndarray:
         """(F, H, W) cached depth with the link's own pixels removed (what may hide it).
 
@@ -323,10 +357,13 @@ class DepthCache:
         shows them where the estimate puts them, which is only near where they are.
         """
         assert self.depth is not None and self.mask is not None
-        other = np.where(self.mask == link, np.float32(np.inf), self.depth)
-        if self.margin_px > 0:
-            k = np.ones((2 * self.margin_px + 1, 2 * self.margin_px + 1), np.uint8)
-            finite = np.where(np.isfinite(other), other, np.float32(1e6))
-            other = np.stack([cv2.erode(d, k) for d in finite])
-            other[other >= 1e6] = np.inf
+        if self.margin_px <= 0:
+            return np.where(self.mask == link, np.float32(np.inf), self.depth)
+        k = np.ones((2 * self.margin_px + 1, 2 * self.margin_px + 1), np.uint8)
+        far = np.float32(1e6)  # what the erosion may take as "nothing here"
+        finite = np.where((self.mask == link) | ~np.isfinite(self.depth), far, self.depth)
+        other = np.empty_like(finite)
+        for f in range(len(finite)):  # into place: no stack of F new images
+            cv2.erode(finite[f], k, dst=other[f])
+        other[other >= far] = np.inf
         return other

@@ -35,7 +35,7 @@ Per link the objective is a sum of squared residuals (see :mod:`estimation.costs
 - prior towards the spline, per degree of freedom, weighted by how little the image
   constrains it (:mod:`estimation.prior`); without landmarks, the hinges with at most
   ``held_range_deg`` (80) degrees of range (the knees' and elbows' sideways tilts, the
-  knees' twists, the hips' abduction) are held at their spline;
+  knees' twists, the hips' abduction) keep their spline: they are left out of the solve;
 - root depth: the pelvis' motion along the optical axis (which one camera hardly sees)
   is tied to the spline's.
 
@@ -226,9 +226,10 @@ def _self_check(folds: list[_Run], candidates: tuple[float, ...], z: float, veto
     spline and its refinement; the real run takes, per unit, the weight that
     :func:`~estimation.self_check.choose_weight` picks from the folds' keyframes
     together. The figures are cross-fitted: each fold is scored with the weights the
-    other fold's errors pick (a single fold with its own). With ``veto`` and two folds,
-    when that cross-fitted squared hinge error summed over the links is not below the
-    spline's, every weight becomes 0 (:func:`~estimation.self_check.vetoed`).
+    other fold's errors pick (a single fold with its own). With ``veto``, when that
+    cross-fitted squared hinge error summed over the links is not below the spline's,
+    every weight becomes 0 (:func:`~estimation.self_check.vetoed`); so it does with a
+    single fold (one held-out keyframe), whose choices nothing can cross-check.
     """
     units = trust_units(per)
     # errs[i][u]: (n_held of fold i, len(candidates))
@@ -253,7 +254,7 @@ def _self_check(folds: list[_Run], candidates: tuple[float, ...], z: float, veto
         for u, name in enumerate(units):
             e = errs[i][u].sum(0)
             crossed_sq[i, u] = e[0], e[candidates.index(w_i[name])]
-    veto_all = veto and len(folds) > 1 and vetoed(crossed_sq)
+    veto_all = veto and (len(folds) < 2 or vetoed(crossed_sq))
     if veto_all:
         weights = dict.fromkeys(weights, 0.0)
     trust = []

@@ -5,9 +5,9 @@ probe measures the luminance term's stiffness ``H_d`` for a uniform shift of eac
 channel (``_PROBE``: 1 degree for an angle, 1 cm for a root position); a DOF below 5 %
 of the best-seen one of its kind is held with ``prior * H_max``, one above 25 % is free,
 and a small floor keeps the problem well posed. Hinges with a small anatomical range (at
-most ``narrow_range_deg`` wide) are held whatever the image says, and those at most
-``held_range`` wide (``held_range_deg`` without landmarks) with :data:`HOLD` times that:
-they keep their spline. With ``free_keys`` the
+most ``narrow_range_deg`` wide) are held whatever the image says (those at most
+``held_range_deg`` wide do not reach here: the link's problem leaves them out of the
+solve, so they keep their spline). With ``free_keys`` the
 keyframe values get a prior of ``key_sigma_deg`` too (cm for root positions); a
 keyframe the file trusts less than fully (its ``weight`` below 1, as ``hitogata
 keyframes`` writes for poses fitted to landmarks) is free whatever ``free_keys`` says,
@@ -29,8 +29,6 @@ from bodymodel.skeleton import DOF_NAMES
 from estimation.settings import EstimateSettings
 
 _PROBE = {"angle": np.deg2rad(1.0), "position": 0.01}
-HOLD = 1000.0
-"""The prior of a held hinge (range at most ``held_range``) in multiples of the full one."""
 
 
 class PriorWeights(NamedTuple):
@@ -57,7 +55,6 @@ def prior_weights(
     x0: np.ndarray,
     luminance: Callable[[np.ndarray], np.ndarray],
     key_weight: np.ndarray | None = None,
-    held_range: float = 0.0,
 ) -> PriorWeights:
     """Prior residual weights: stiff where the image is not.
 
@@ -73,8 +70,6 @@ def prior_weights(
         key_weight: (n+1,) the trust in knot i's keyframe value (1 where none is less
             than fully trusted; None: all 1). Knots below 1 are free, held with
             ``key_sigma_deg / weight``.
-        held_range: hinges whose anatomical range is at most this wide (deg) are held at
-            their spline (:data:`HOLD` times the full prior); 0 holds none.
 
     Returns:
         The weights, the stiffness per channel and the narrow-range flags.
@@ -84,7 +79,6 @@ def prior_weights(
     kinds = ["position" if (link == 0 and c < 3) else "angle" for c in range(nch)]
     spans = np.array([np.ptp(joint_range_deg(DOF_NAMES[d])) if d >= 6 else 360.0 for d in ch])
     narrow = (spans <= settings.narrow_range_deg).astype(float)
-    held = (spans <= held_range).astype(float)
     stiff = np.zeros(nch)
     for c in range(nch):
         delta = _PROBE[kinds[c]]
@@ -106,9 +100,6 @@ def prior_weights(
             # tilt, +-15 degrees) are held too: fitted freely they drift to mimic
             # the large hinges of the same joint
             gate = np.maximum(gate, narrow[cols])
-            # the sideways tilts, a knee's twist and a hip's abduction (held_range 80):
-            # freed, they drift the same way, so they keep their spline
-            gate = np.maximum(gate, HOLD * held[cols])
         floor = 1e-3 * settings.beta / _PROBE[kind] ** 2 / 25.0
         w[cols] = settings.prior * h_max * gate + floor
     per_param = np.sqrt(np.tile(w / nr, nr))

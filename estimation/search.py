@@ -43,9 +43,11 @@ class _Terms(Protocol):
 class SearchProblem(Protocol):
     """What the search reads of one link's problem (a :class:`LinkProblem`).
 
-    ``ch``: (nch,) the DOF indices of the channels that move; ``ch_of``: each free link's
-    slice of them; ``rows``: (nr,) the control rows that move; ``bf``: (F, nr) their
-    basis weights per frame; ``base``: (F, nch) the channel values from the other rows;
+    ``ch``: (nch,) the DOF indices of the free links' channels; ``ch_of``: each free
+    link's slice of them; ``mv``: (nmv,) the ones the solve moves (indices into ``ch``;
+    the control values ``x`` are (nr, nmv), row-major); ``rows``: (nr,) the control rows
+    that move; ``bf``: (F, nr) their basis weights per frame; ``base``: (F, nch) the
+    channel values from everything else;
     ``ref_a``, ``ref_b``: (F,) the keyframes bracketing each frame.
     """
 
@@ -54,6 +56,8 @@ class SearchProblem(Protocol):
     link: int
     ch: np.ndarray
     ch_of: dict[int, slice]
+    mv: np.ndarray
+    nmv: int
     rows: np.ndarray
     n_frames: int
     ref_a: np.ndarray
@@ -121,15 +125,15 @@ def search(problem: SearchProblem, x: np.ndarray) -> np.ndarray:
 
     Args:
         problem: the link's problem.
-        x: (nr * nch,) control values to start from.
+        x: (nr * nmv,) control values to start from.
 
     Returns:
-        (nr * nch,) the control values fitted to the path found; the path's channel
+        (nr * nmv,) the control values fitted to the path found; the path's channel
         values, (F, nch), are left in ``problem.search_target``.
     """
     if problem.s.luminance != "pixel" or problem.s.reference == "previous":
         return x
-    nr, nch = len(problem.rows), len(problem.ch)
+    nr, nch = len(problem.rows), len(problem.ch)  # x: (nr, nmv), values: (F, nch)
     fixed = np.zeros(problem.n_frames, bool)
     fixed[np.asarray(problem.ref_a)] = True
     fixed[np.asarray(problem.ref_b)] = True
@@ -161,13 +165,14 @@ def search(problem: SearchProblem, x: np.ndarray) -> np.ndarray:
         path = smooth_path(table, shifts / unit, fixed, problem.s.search_smooth)
         target[~fixed] += shifts[path][~fixed, None] * direction
     problem.search_target = target
-    # least squares fit of the control values to the found curve (own channels only)
-    cols = np.arange(problem.ch_of[problem.link].start, problem.ch_of[problem.link].stop)
-    xm = x.reshape(nr, nch).copy()
+    # least squares fit of the control values to the found curve (own moving channels)
+    own = np.flatnonzero((problem.mv >= sl.start) & (problem.mv < sl.stop))  # into x's columns
+    cols = problem.mv[own]  # the same channels, into the values' columns
+    xm = x.reshape(nr, problem.nmv).copy()
     lam = 1e-3 * float(np.trace(problem.bf.T @ problem.bf)) / nr
     a = problem.bf.T @ problem.bf + lam * np.eye(nr)
-    rhs = problem.bf.T @ (target[:, cols] - problem.base[:, cols]) + lam * xm[:, cols]
-    xm[:, cols] = np.linalg.solve(a, rhs)
+    rhs = problem.bf.T @ (target[:, cols] - problem.base[:, cols]) + lam * xm[:, own]
+    xm[:, own] = np.linalg.solve(a, rhs)
     return xm.ravel()
 
 

@@ -34,7 +34,11 @@ estimates without them and compares the result with them at the held-out frames:
   folds' doubled one. So the choices are scored cross-fitted too (below), as squared
   hinge error summed over the hinges (the pelvis, whose error mixes centimetres and
   degrees, left out), and when they do not beat the spline there, every hinge keeps the
-  spline (``trust_veto``, :func:`vetoed`). Over the 96 benchmark rows (replayed): on
+  spline (``trust_veto``, :func:`vetoed`). With three keyframes there is one fold and
+  one held-out keyframe: nothing can cross-check its choices, and the veto keeps the
+  spline (on the benchmark's two such rows, the slowed Mixamo walk every 30 frames, the
+  choices made on that one keyframe took the result to 1.000 and 1.129 of the spline).
+  Over the 96 benchmark rows (replayed): on
   walk and run, which chose everything else, it costs the mean ratio 0.810 -> 0.823, so
   they would not have chosen it; it is there for the target that no row be worse than
   its spline: on the other rows, those above 1.0 go from 21 to 5 and the worst from
@@ -201,7 +205,10 @@ class SelfCheck:
 
     def summary(self) -> str:
         """The line the command prints."""
-        kept = "; not better than the spline, so the spline is kept" if self.vetoed else ""
+        kept = ""
+        if self.vetoed:
+            kept = ("; one held-out keyframe cannot check the choices, so the spline is kept"
+                    if self.folds < 2 else "; not better than the spline, so the spline is kept")
         return (
             f"self-check on {self.held_out} held-out keyframes: spline {self.spline_deg:.2f} deg, "
             f"refined {self.refined_deg:.2f} deg{kept}"

@@ -62,8 +62,8 @@ class EstimateSettings:
         narrow_range_deg: hinges whose anatomical range is at most this wide (knee and
             elbow sideways tilt) get the full prior whatever the image says.
         held_range_deg: without landmarks, hinges whose anatomical range is at most
-            this wide keep their spline (held with a thousand times the full prior):
-            80, the knees' and elbows' sideways tilts, the knees' twists and the hips'
+            this wide keep their spline (left out of the solve, which costs them
+            nothing): 80, the knees' and elbows' sideways tilts, the knees' twists and the hips'
             abduction. Chosen on walk and run (keyframes every 15, 3 deg of noise, the
             refinement taken whole: mean ratio 0.866 at 0 (none held), 0.859 holding
             the 40-degree ones, 0.829 at 80, 0.829 at 100); fitted freely they drift to

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from types import SimpleNamespace
 
 import mujoco
 import numpy as np
@@ -91,3 +92,20 @@ def test_cache_renders_only_frames_that_moved() -> None:
         LINK_NAMES.index("thigh_l"),
         LINK_NAMES.index("shank_l"),
     ]
+
+
+def test_occluders_at_pixels_equal_the_eroded_depth() -> None:
+    # the window minimum gathered at given pixels is the full eroded image's value there,
+    # the image's edges and the link's own pixels (inf) included
+    rng = np.random.default_rng(0)
+    cache = DepthCache(SimpleNamespace(camera=None), get_body(), margin_px=2)
+    cache.depth = rng.uniform(1.0, 5.0, (6, 40, 50)).astype(np.float32)
+    cache.depth[:, :10] = np.inf  # nothing drawn there
+    cache.mask = rng.integers(-1, 11, (6, 40, 50)).astype(np.int16)
+    fi = np.broadcast_to(np.arange(6)[:, None], (6, 400))
+    vi, ui = rng.integers(0, 40, (6, 400)), rng.integers(0, 50, (6, 400))
+    vi[:, :20], ui[:, 20:40] = 0, 49  # edge pixels
+    for link in (0, 3, 7):
+        full = cache.other_depth(link)[fi, vi, ui]
+        assert np.isinf(full).any() and np.isfinite(full).any()
+        assert np.array_equal(cache.occluders(link)(fi, vi, ui), full)

@@ -100,6 +100,27 @@ def test_jacobian_matches_finite_differences(tiny: dict, kw: dict) -> None:
             assert np.linalg.norm(jac @ d - fd) < 0.05 * np.linalg.norm(fd)
 
 
+def test_one_held_out_keyframe_keeps_the_spline(tiny: dict) -> None:
+    # three keyframes: one fold, one held-out keyframe; nothing cross-checks its
+    # choices, so the veto keeps the spline whatever they were
+    p = tiny["poses"]
+    pick = [0, 1, len(p.frames) - 1]
+    s = EstimateSettings(**FAST, method="patent")
+    res = estimate_motion(get_body(), tiny["camera"], tiny["frames"], p.frames[pick],
+                          p.qpos[pick], tiny["fps"], s)  # fmt: skip
+    check = res.self_check
+    assert check is not None and check.folds == 1 and check.held_out == 1
+    assert check.vetoed and all(w == 0.0 for w in check.weights().values())
+    assert np.abs(res.refined_qpos - res.spline_qpos).max() > 1e-4  # the refinement moved
+    assert np.allclose(res.qpos[:, 7:], res.spline_qpos[:, 7:], atol=1e-12)
+    assert check.summary().endswith("one held-out keyframe cannot check the choices, so the "
+                                    "spline is kept")  # fmt: skip
+    off = estimate_motion(get_body(), tiny["camera"], tiny["frames"], p.frames[pick],
+                          p.qpos[pick], tiny["fps"], EstimateSettings(**FAST, method="patent",
+                          trust_veto=False))  # fmt: skip
+    assert not off.self_check.vetoed
+
+
 def test_spline_links_keep_their_spline(tiny: dict) -> None:
     from bodymodel.dynamics import LINK_DOFS
 
@@ -110,8 +131,8 @@ def test_spline_links_keep_their_spline(tiny: dict) -> None:
         sl = LINK_DOFS[LINK_NAMES.index(name)]
         cols = np.arange(sl.start, sl.stop) + 1
         assert np.array_equal(res.qpos[:, cols], res.spline_qpos[:, cols])
-    moved = LINK_DOFS[LINK_NAMES.index("thigh_l")]
-    assert not np.array_equal(res.qpos[:, moved.start + 1], res.spline_qpos[:, moved.start + 1])
+    moved = LINK_DOFS[LINK_NAMES.index("thigh_l")]  # hip_l_y, the flexion (its x is held)
+    assert not np.array_equal(res.qpos[:, moved.start + 2], res.spline_qpos[:, moved.start + 2])
 
 
 def test_settings_are_checked() -> None:
@@ -211,8 +232,6 @@ def test_held_hinges_keep_their_spline(tiny: dict) -> None:
 
     on = _run(tiny, method="patent", self_check=False, held_range_deg=80.0)
     off = _run(tiny, method="patent", self_check=False, held_range_deg=0.0)
-    # held: a thousand times the full prior keeps them within a few hundredths of a
-    # degree, where freed they move ten times as far
-    assert moved(on, held) < 0.05 and moved(off, held) > 10 * moved(on, held), (
-        moved(on, held), moved(off, held))
+    # held: left out of the solve, they keep their spline exactly; freed they move
+    assert moved(on, held) == 0.0 and moved(off, held) > 0.05, (moved(on, held), moved(off, held))
     assert moved(on, free) > 0.1
