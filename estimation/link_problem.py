@@ -84,7 +84,8 @@ class LinkProblem:
 
     Args:
         terms: the shared video terms.
-        settings: estimation settings.
+        settings: estimation settings, as the run uses them (``EstimateSettings.for_input``:
+            with landmarks, their variants already in place).
         ms: the current motion spline.
         ms0: the initial (spline) estimate with the same knots, for the prior.
         link: index into ``LINK_NAMES``.
@@ -126,7 +127,7 @@ class LinkProblem:
         )
         # the channels the solve moves (indices into ch): all but the held hinges, those
         # of at most held_range_deg of anatomical range, which keep their values
-        held = settings.held_range_deg if terms.landmarks is None else settings.landmark_held_range_deg
+        held = settings.held_range_deg
         self.mv = np.flatnonzero([d < 6 or np.ptp(joint_range_deg(DOF_NAMES[d])) > held
                                   for d in self.ch])  # fmt: skip
         self.nmv = len(self.mv)
@@ -251,7 +252,7 @@ class LinkProblem:
         """The cover block (:mod:`estimation.cover_term`), or None when it is off."""
         self.cover: CoverTargets | None = None
         self.cover_block = None
-        weight = settings.cover if terms.landmarks is None else settings.landmark_cover
+        weight = settings.cover
         if weight <= 0 or terms.cache.mask is None:
             return
         rng = np.random.default_rng(settings.seed + 104729 * link)

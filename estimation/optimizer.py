@@ -170,7 +170,7 @@ def _refine(run: _Run, s: EstimateSettings, fps: float, reports: list[LinkReport
     """The patent's pass: level by level, link by link, each fitted with the levels below fixed."""
     t_run = time.perf_counter()
     frames = np.arange(round(float(run.ms.spline.knots[-1])) + 1)
-    kept = s.spline_links if run.terms.landmarks is None else s.landmark_spline_links
+    kept = s.spline_links
     for p in range(s.passes):
         for level in range(4):
             run.terms.cache.update(run.ms.qpos(frames))
@@ -311,7 +311,8 @@ def estimate_motion(
     Returns:
         The estimate, the spline it started from, per-link reports and the self-check.
     """
-    s = settings or EstimateSettings()
+    user_s = settings or EstimateSettings()
+    s = user_s.for_input(landmarks is not None)  # what this run uses (the result keeps user_s)
     start = time.perf_counter()
     n = len(frames)
     keys = np.asarray(key_frames, dtype=np.int64)
@@ -328,7 +329,8 @@ def estimate_motion(
     spline_qpos = ms0.qpos(all_frames)
     reports: list[LinkReport] = []
     if s.method == "spline" or n < 3:
-        return EstimateResult(spline_qpos, spline_qpos, reports, time.perf_counter() - start, 0, s)
+        return EstimateResult(spline_qpos, spline_qpos, reports, time.perf_counter() - start, 0,
+                              user_s)
     with BodyRenderer(body, camera, fast=True) as renderer:
         terms = VideoTerms(body, camera, frames, s, renderer, landmarks, person_masks)
         main = _Run(keys, ms0, ms0, terms, keys[:0], key_qpos[:0], key_weights=key_weights)
@@ -359,4 +361,4 @@ def estimate_motion(
             print(f"self-check ({what}): of the {len(moved)} {unit} the refinement moved, the "
                   f"spline kept for {len(kept)}: {', '.join(kept) or 'none'}", file=sys.stderr)  # fmt: skip
     return EstimateResult(ms.qpos(all_frames), spline_qpos, reports, time.perf_counter() - start,
-                          renders, s, check, main.ms.qpos(all_frames), main.seconds)  # fmt: skip
+                          renders, user_s, check, main.ms.qpos(all_frames), main.seconds)  # fmt: skip

@@ -12,7 +12,7 @@
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 
@@ -214,6 +214,15 @@ class EstimateSettings:
             raise InputError("knot_step, max_iter, passes must be >= 1 and max_samples >= 10")
         if self.cover_pixels < 1:
             raise InputError(f"cover_pixels must be >= 1, got {self.cover_pixels}")
+
+    def for_input(self, landmarks: bool) -> EstimateSettings:
+        """The settings a run uses: with ``landmarks``, each ``landmark_`` variant in the
+        place of its plain setting (``spline_links``, ``held_range_deg``, ``cover``),
+        so that the solve reads one field for each; without them, these settings."""
+        if not landmarks:
+            return self
+        return replace(self, spline_links=self.landmark_spline_links,
+                       held_range_deg=self.landmark_held_range_deg, cover=self.landmark_cover)  # fmt: skip
 
 
 @dataclass

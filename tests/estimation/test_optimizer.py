@@ -235,3 +235,13 @@ def test_held_hinges_keep_their_spline(tiny: dict) -> None:
     # held: left out of the solve, they keep their spline exactly; freed they move
     assert moved(on, held) == 0.0 and moved(off, held) > 0.05, (moved(on, held), moved(off, held))
     assert moved(on, free) > 0.1
+
+
+def test_landmark_variants_replace_their_settings() -> None:
+    s = EstimateSettings(spline_links=("torso",), landmark_spline_links=("head",),
+                         held_range_deg=80.0, landmark_held_range_deg=10.0, cover=1.0,
+                         landmark_cover=0.5)  # fmt: skip
+    assert s.for_input(False) is s
+    w = s.for_input(True)
+    assert (w.spline_links, w.held_range_deg, w.cover) == (("head",), 10.0, 0.5)
+    assert (w.landmark_spline_links, w.alpha, w.trust_per) == (("head",), s.alpha, s.trust_per)
