@@ -24,8 +24,20 @@ and acceleration), and the three rotation channels are a correction ``v(t)`` rel
 it in the pelvis frame: ``R(t) = R_b(t) exp([v(t)]_x)``. ``v`` is zero at the keyframes
 and everywhere on the initial estimate, so the optimiser moves a small vector whatever the
 heading: spins through 720 degrees, cartwheels and rolls are as smooth to estimate as a
-walk. Consecutive keyframes must be less than 180 degrees of rotation apart (between
-them the spline takes the short way round, as any interpolation of poses must).
+walk.
+
+Which way round between two keyframes (:func:`turn_keys`): a step of more than 180
+degrees looks, from its two ends, like the shorter step the other way. A spin at 8
+degrees a frame with a keyframe every 15 frames has such steps (up to 198 degrees in the
+benchmark's 720-degree spin), and the short way turns the body backwards between them:
+26 degrees of mean root error, 177 at worst. So each step between keyframes is taken
+the short or the long way round, whichever keeps the angular rate (in the world frame)
+closest to its neighbours' (a Viterbi pass over the steps; a lone step, or a tie, takes
+the short way), and a long step gets a key at its middle on the long way. On the
+benchmark's spin every 15 frames the spline's mean root error goes from 26 to 1.3
+degrees (the worst from 177 to 5); every 30 frames, with steps of up to 325 degrees
+while the spin speeds up and slows down, the rates cannot tell and it stays at 48. The
+walk, the run and the CMU walk (steps of at most 51 degrees) are unchanged.
 """
 
 from __future__ import annotations
@@ -248,6 +260,60 @@ def continuous_quaternions(quat: np.ndarray) -> np.ndarray:
     return q
 
 
+def turn_keys(frames: np.ndarray, quat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The keys of the base orientation: the keyframes', plus one in the middle of every
+    step that turns the long way round (see the module docstring).
+
+    Each step ``k`` between keyframes turns by ``phi_k`` (its rotation vector, at most
+    180 degrees) or by ``phi_k - 2 pi phi_k / |phi_k|`` (the same end, the other way
+    round). The choice minimises the sum over neighbouring steps of
+    ``|w_k+1 - w_k|^2 / ((h_k + h_k+1) / 2)`` with ``w_k = R_k phi_k / h_k`` the world
+    angular rate (rad per frame) and ``h_k`` the step's frames (the squared angular
+    acceleration over time), plus ``|w_k|^2 h_k / mean(h)^2`` over the steps (the squared
+    rate over time): taking every step the other way changes every rate by the same
+    turn per step and leaves the accelerations as they were, and of two such readings
+    the slower is the one a body turns.
+
+    Args:
+        frames: (K,) increasing frame numbers.
+        quat: (K, 4) unit quaternions w x y z.
+
+    Returns:
+        ``(frames, quat)`` with a key added in each long step: (K + L,) and (K + L, 4).
+    """
+    t = np.asarray(frames, dtype=np.float64)
+    rot = Rotation.from_quat(quat, scalar_first=True)
+    if len(t) < 3:
+        return t, np.asarray(quat, dtype=np.float64)
+    phi = (rot[:-1].inv() * rot[1:]).as_rotvec()  # (G, 3), body frame at the step's start
+    ang = np.linalg.norm(phi, axis=1)
+    unit = phi / np.maximum(ang, 1e-12)[:, None]
+    steps = np.stack([phi, phi - 2.0 * np.pi * unit], 1)  # (G, 2, 3): short, long
+    h = np.diff(t)
+    rates = np.einsum("gij,gsj->gsi", rot[:-1].as_matrix(), steps) / h[:, None, None]
+    # Viterbi over the steps, two states each (0 short, 1 long)
+    speed = (rates * rates).sum(-1) * h[:, None] / np.mean(h) ** 2  # (G, 2)
+    cost = speed[0].copy()
+    back = np.zeros((len(h), 2), np.int64)
+    for g in range(1, len(h)):
+        d = rates[g - 1][:, None, :] - rates[g][None, :, :]  # (prev, cur, 3)
+        total = cost[:, None] + (d * d).sum(-1) / (0.5 * (h[g - 1] + h[g])) + speed[g][None, :]
+        back[g] = np.argmin(total, axis=0)  # argmin takes the short way on a tie
+        cost = total[back[g], [0, 1]]
+    way = np.zeros(len(h), np.int64)
+    way[-1] = int(np.argmin(cost))
+    for g in range(len(h) - 1, 0, -1):
+        way[g - 1] = back[g, way[g]]
+    long = np.flatnonzero((way == 1) & (ang > 1e-9))
+    if not len(long):
+        return t, rot.as_quat(scalar_first=True)
+    mid_t = 0.5 * (t[long] + t[long + 1])
+    mid = rot[long] * Rotation.from_rotvec(0.5 * steps[long, 1])
+    order = np.argsort(np.concatenate([t, mid_t]), kind="stable")
+    all_q = np.concatenate([rot.as_quat(scalar_first=True), mid.as_quat(scalar_first=True)])
+    return np.concatenate([t, mid_t])[order], all_q[order]
+
+
 @dataclass(frozen=True)
 class MotionSpline:
     """A whole-body motion as one 36-channel Bezier spline on a rotation spline of the root.
@@ -296,7 +362,8 @@ class MotionSpline:
                 "an estimate needs at least two keyframes (the first and the last frame)"
             )
         values = np.hstack([qpos[:, 0:3], np.zeros((len(qpos), 3)), qpos[:, 7:]])
-        return cls(BezierSpline.hermite(frames, values), np.asarray(frames), qpos[:, 3:7])
+        base_t, base_q = turn_keys(np.asarray(frames), qpos[:, 3:7])
+        return cls(BezierSpline.hermite(frames, values), base_t, base_q)
 
     def base_rotation(self, frames: np.ndarray) -> Rotation:
         """The spline's own root orientation ``R_b`` at frame numbers (F,)."""

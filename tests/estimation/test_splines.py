@@ -7,7 +7,13 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from bodymodel.errors import InputError
-from estimation.splines import BezierSpline, MotionSpline, de_casteljau, hermite_tangents
+from estimation.splines import (
+    BezierSpline,
+    MotionSpline,
+    de_casteljau,
+    hermite_tangents,
+    turn_keys,
+)
 
 KNOTS = np.array([0.0, 10.0, 25.0, 40.0])
 VALUES = np.array([[0.0, 1.0], [2.0, -1.0], [1.0, 0.5], [3.0, 0.0]])
@@ -96,6 +102,35 @@ def test_root_turns_through_720_degrees(axis: tuple[float, float, float]) -> Non
     assert np.abs(values[:, 3:6]).max() < 1e-9  # the correction is zero on the spline
     back = ms.values_to_qpos(values, np.arange(121))
     assert np.allclose(back, out, atol=1e-12)
+
+
+@pytest.mark.parametrize("turns", [2.5, -2.5])
+def test_steps_beyond_half_a_turn_go_the_way_the_body_turns(turns: float) -> None:
+    # 2.5 turns in 90 frames, speeding up from rest and slowing down to it, a keyframe
+    # every 15: the steps turn 67, 167, 217, 217, 167 and 67 degrees; the two middle
+    # ones, alone, would be taken for 143 the other way; the neighbouring steps say which
+    frames = np.arange(0, 91, 15)
+    s = np.arange(91) / 90.0
+    angle = 2.0 * np.pi * turns * (3.0 * s**2 - 2.0 * s**3)
+    rots = Rotation.from_euler("y", 0.2) * Rotation.from_rotvec(np.outer(angle, [0.0, 0.0, 1.0]))
+    q = np.zeros((len(frames), 37))
+    q[:, 3:7] = rots[frames].as_quat(scalar_first=True)
+    ms = MotionSpline.from_keyframes(frames, q)
+    assert len(ms.base_frames) == len(frames) + 2  # a key in the middle of each long step
+    out = ms.qpos(np.arange(91))
+    err = np.degrees((Rotation.from_quat(out[:, 3:7], scalar_first=True) * rots.inv()).magnitude())
+    assert err.max() < 12.0  # what interpolating 2.5 turns through 7 keys leaves
+    t, qq = turn_keys(frames, q[:, 3:7])
+    kept = np.isin(t, frames)
+    assert np.allclose(np.abs(np.einsum("ij,ij->i", qq[kept], q[:, 3:7])), 1.0)  # keys kept
+    # the short way throughout (as before) turns the body back between those keys
+    short = MotionSpline(ms.spline, frames, q[:, 3:7]).qpos(np.arange(91))
+    back = (Rotation.from_quat(short[:, 3:7], scalar_first=True) * rots.inv()).magnitude()
+    assert np.degrees(back).max() > 90.0
+    # small turns (a walk's pelvis) gain no key: the long way would be 350 degrees a step
+    small = Rotation.from_euler("z", [[0.0], [8.0], [-5.0], [7.0], [0.0]], degrees=True)
+    t, _ = turn_keys(np.arange(0, 61, 15), small.as_quat(scalar_first=True))
+    assert np.array_equal(t, np.arange(0, 61, 15))
 
 
 def test_needs_two_keyframes() -> None:
