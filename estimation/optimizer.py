@@ -329,8 +329,9 @@ def estimate_motion(
     spline_qpos = ms0.qpos(all_frames)
     reports: list[LinkReport] = []
     if s.method == "spline" or n < 3:
-        return EstimateResult(spline_qpos, spline_qpos, reports, time.perf_counter() - start, 0,
-                              user_s)
+        return EstimateResult(
+            spline_qpos, spline_qpos, reports, time.perf_counter() - start, 0, user_s
+        )
     with BodyRenderer(body, camera, fast=True) as renderer:
         terms = VideoTerms(body, camera, frames, s, renderer, landmarks, person_masks)
         main = _Run(keys, ms0, ms0, terms, keys[:0], key_qpos[:0], key_weights=key_weights)
