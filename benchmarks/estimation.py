@@ -34,7 +34,10 @@ The protocol:
   variants), the candidate with the best mean ratio on all *other* families is chosen
   and that family is reported with it: no family's figure comes from settings chosen on
   it.
-- Per row: the ratio patent / spline of the mean hinge error, and the self-check's
+- Per row: the ratio patent / spline of the mean hinge error (the hinges only: each
+  cell also keeps the joint error ``mpjpe_mm`` and the root's orientation error
+  ``root_deg``, which the ratio does not see; the 720-degree spin's spline was 26
+  degrees off at the root every 15 frames while its hinges were within 0.26), and the self-check's
   figures (spline and refined at the held-out keyframes). The summary gives the worst
   and the mean ratio, the mean at every 15 frames with 3 deg of noise, the correlation
   between the self-check's refined figure and the true error over the rows, and how
@@ -260,7 +263,8 @@ def run_case(spec: str, every: int, noise: float, methods: list[str], settings: 
         sec = time.perf_counter() - t0
         m = evaluate_qpos(est.qpos, np.asarray(motion.qpos), poses.frames, res.visibility, body)
         cell = {"hinge_deg": m.hinge_deg, "s_per_frame": sec / motion.n_frames,
-                "occluded_deg": m.occluded_deg, "mpjpe_mm": m.mpjpe_mm}  # fmt: skip
+                "occluded_deg": m.occluded_deg, "mpjpe_mm": m.mpjpe_mm,
+                "root_deg": m.root_deg}  # fmt: skip
         if est.self_check is not None:
             sc = est.self_check
             cell["check"] = {"held_out": sc.held_out, "spline_deg": sc.spline_deg,
@@ -278,7 +282,7 @@ def run_case(spec: str, every: int, noise: float, methods: list[str], settings: 
             w = evaluate_qpos(est.refined_qpos, np.asarray(motion.qpos), poses.frames,
                               res.visibility, body)  # fmt: skip
             row[name + WHOLE] = {"hinge_deg": w.hinge_deg, "occluded_deg": w.occluded_deg,
-                                 "mpjpe_mm": w.mpjpe_mm,
+                                 "mpjpe_mm": w.mpjpe_mm, "root_deg": w.root_deg,
                                  "s_per_frame": est.refine_seconds / motion.n_frames}  # fmt: skip
         row[name] = cell
     if "spline" in row and "patent" in row:
