@@ -239,11 +239,17 @@ class LinkProblem:
             self.tau_scale = float(np.sqrt(settings.alpha / max(float(tau0 @ tau0), 1e-12)))
         self.sil_w = float(np.sqrt(settings.silhouette / max(int(self.facing.sum()), 1)))
 
-        def luminance(x: np.ndarray) -> np.ndarray:
-            return self._lum_residuals(self._quantities(self._values(x)))
+        # the prior probes every channel, the held ones too (the best-seen of them sets
+        # the gates): at control values of all nch channels
+        x_all = control[np.ix_(self.rows, self.ch)]
+        base_all = basis @ control[:, self.ch] - self.bf @ x_all
 
-        pw = prior_weights(settings, link, moving, self.rows, ms.spline.key, self.x0, luminance,
-                           knot_w)  # fmt: skip
+        def luminance(x: np.ndarray) -> np.ndarray:
+            values = base_all + self.bf @ x.reshape(nr, len(self.ch))
+            return self._lum_residuals(self._quantities(values))
+
+        pw = prior_weights(settings, link, self.ch, self.rows, ms.spline.key, x_all.ravel(),
+                           luminance, knot_w, self.mv)  # fmt: skip
         self.prior_w, self.stiffness, self.narrow = pw.weights, pw.stiffness, pw.narrow
         self.depth_w = float(np.sqrt(settings.depth_prior / nr) / 0.02) if link == 0 else 0.0
 

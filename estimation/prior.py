@@ -55,6 +55,7 @@ def prior_weights(
     x0: np.ndarray,
     luminance: Callable[[np.ndarray], np.ndarray],
     key_weight: np.ndarray | None = None,
+    moving: np.ndarray | None = None,
 ) -> PriorWeights:
     """Prior residual weights: stiff where the image is not.
 
@@ -62,19 +63,25 @@ def prior_weights(
         settings: estimation settings (``prior``, ``beta``, ``narrow_range_deg``,
             ``free_keys``, ``key_sigma_deg``).
         link: index into ``LINK_NAMES`` (0, the root, has three position channels).
-        ch: (nch,) the DOF indices of the channels that move.
+        ch: (nch,) the DOF indices of the link's channels.
         rows: (nr,) the control rows that move.
         key: (n+1,) bool, whether knot i carries a keyframe value.
-        x0: (nr * nch,) the control values at the start, where the probes are taken.
-        luminance: the luminance residuals at control values (as in the objective).
+        x0: (nr * nch,) the control values of all nch channels at the start, where the
+            probes are taken.
+        luminance: the luminance residuals at (nr * nch,) control values.
         key_weight: (n+1,) the trust in knot i's keyframe value (1 where none is less
             than fully trusted; None: all 1). Knots below 1 are free, held with
             ``key_sigma_deg / weight``.
+        moving: (nmv,) the channels the solve moves (indices into ``ch``; None: all).
+            Every channel is probed, so the best-seen one (the reference of the gates)
+            may be a held one; the weights are those of the moving channels.
 
     Returns:
-        The weights, the stiffness per channel and the narrow-range flags.
+        The weights (nr * nmv,), and the stiffness and the narrow-range flags of the
+        moving channels.
     """
     nr, nch = len(rows), len(ch)
+    mv = np.arange(nch) if moving is None else np.asarray(moving)
     lum0 = luminance(x0)
     kinds = ["position" if (link == 0 and c < 3) else "angle" for c in range(nch)]
     spans = np.array([np.ptp(joint_range_deg(DOF_NAMES[d])) if d >= 6 else 360.0 for d in ch])
@@ -102,6 +109,8 @@ def prior_weights(
             gate = np.maximum(gate, narrow[cols])
         floor = 1e-3 * settings.beta / _PROBE[kind] ** 2 / 25.0
         w[cols] = settings.prior * h_max * gate + floor
+    w, stiff, narrow, kinds = w[mv], stiff[mv], narrow[mv], [kinds[c] for c in mv]
+    nch = len(mv)
     per_param = np.sqrt(np.tile(w / nr, nr))
     kw = np.ones(len(key)) if key_weight is None else np.asarray(key_weight, dtype=np.float64)
     if settings.free_keys or (kw < 1.0).any():
