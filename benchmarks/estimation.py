@@ -520,7 +520,8 @@ def summary(rows: list[dict], methods: list[str]) -> str:
         p = r.get("patent", {})
         c = p.get("check")
         nc = r.get("patent" + WHOLE, {})
-        cells = [r["motion"] + (" (tuned)" if r["tuned"] else ""), str(r["frames"]),
+        mark = f" [{r['code']}]" if r.get("code") else ""  # rows of another version (merged)
+        cells = [r["motion"] + (" (tuned)" if r["tuned"] else "") + mark, str(r["frames"]),
                  str(r["every"]), f"{r['noise_deg']:g}",
                  *[f"{r[m]['hinge_deg']:.2f}" if m in r else "-" for m in methods],
                  f"{r['ratio']:.2f}" if "ratio" in r else "-",

@@ -38,11 +38,11 @@ estimates without them and compares the result with them at the held-out frames:
   one held-out keyframe: nothing can cross-check its choices, and the veto keeps the
   spline (on the benchmark's two such rows, the slowed Mixamo walk every 30 frames, the
   choices made on that one keyframe took the result to 1.000 and 1.129 of the spline).
-  Over the 96 benchmark rows (replayed): on
-  walk and run, which chose everything else, it costs the mean ratio 0.810 -> 0.823, so
+  Over the 96 benchmark rows (replayed, ``estimation_before_prior_fix.json``): on
+  walk and run, which chose everything else, it costs the mean ratio 0.805 -> 0.820, so
   they would not have chosen it; it is there for the target that no row be worse than
-  its spline: on the other rows, those above 1.0 go from 21 to 5 and the worst from
-  1.588 to 1.129 (mean 0.903 -> 0.891).
+  its spline: on the other rows, those above 1.0 go from 21 to 1 and the worst from
+  1.528 to 1.016 (mean 0.906 -> 0.889).
 - **Cross-fitted figures.** Each fold is scored with the choices that the *other*
   fold's errors make, and the figures reported are the folds' errors at their held-out
   frames with those choices: a choice is never scored on the frames that made it, so
