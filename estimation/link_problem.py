@@ -143,10 +143,12 @@ class LinkProblem:
         control = np.array(spline.control)
         self.control = control
         moving = self.ch[self.mv]
-        self.x0 = control[np.ix_(self.rows, moving)].ravel()
+        x_all = control[np.ix_(self.rows, self.ch)]  # (nr, nch): every channel's free rows
+        self.x0 = x_all[:, self.mv].ravel()
         self.xs = np.asarray(ms0.spline.control)[np.ix_(self.rows, moving)].ravel()
-        self.base = basis @ control[:, self.ch]
-        self.base[:, self.mv] -= self.bf @ control[np.ix_(self.rows, moving)]
+        full = basis @ control[:, self.ch]
+        self.base = full.copy()
+        self.base[:, self.mv] -= self.bf @ x_all[:, self.mv]
         self.qpos = ms.qpos(self.frames)
         pos, rot = link_poses(body, self.qpos)
         self.base_rot = ms.base_rotation(self.frames)
@@ -241,8 +243,7 @@ class LinkProblem:
 
         # the prior probes every channel, the held ones too (the best-seen of them sets
         # the gates): at control values of all nch channels
-        x_all = control[np.ix_(self.rows, self.ch)]
-        base_all = basis @ control[:, self.ch] - self.bf @ x_all
+        base_all = full - self.bf @ x_all
 
         def luminance(x: np.ndarray) -> np.ndarray:
             values = base_all + self.bf @ x.reshape(nr, len(self.ch))
@@ -258,8 +259,7 @@ class LinkProblem:
         """The cover block (:mod:`estimation.cover_term`), or None when it is off."""
         self.cover: CoverTargets | None = None
         self.cover_block = None
-        weight = settings.cover
-        if weight <= 0 or terms.cache.mask is None:
+        if settings.cover <= 0 or terms.cache.mask is None:
             return
         rng = np.random.default_rng(settings.seed + 104729 * link)
         self.cover = cover_targets(terms.fg, terms.cache.mask, self.sub, 3 * self.sil_cap,
@@ -274,7 +274,7 @@ class LinkProblem:
         uv, _ = terms.camera.project(wp[:, self.cover_cols])
         self.cover_gap = sample_gap_px(np.nan_to_num(uv, nan=-1e3), self.cover)
         n_f, n_m = self.cover.weight.shape
-        coef = np.sqrt(weight * self.cover.weight / self.cover.total).ravel()
+        coef = np.sqrt(settings.cover * self.cover.weight / self.cover.total).ravel()
         self.cover_block = ("cover", coef, [(1.0, np.repeat(np.arange(n_f), n_m),
                                              np.tile(np.arange(n_m), n_f))])  # fmt: skip
 
