@@ -7,6 +7,12 @@ angles by linear least squares, with the keyframes as ``hitogata synth`` makes t
 non-keyframes of that best possible curve against the spline's: the floor below which
 no image term can bring the estimate. No video is rendered.
 
+With noisy keyframes it also reports a second floor, that of a refinement which gets
+the motion exactly right relative to the keyframes but keeps their noise: the truth
+plus the difference between the spline through the noisy keyframes and the spline
+through the exact ones. The luminance term measures motion against templates lifted
+at the keyframes' poses, so a perfect luminance fit lands there, not on the truth.
+
     python benchmarks/spline_floor.py                  # every benchmark motion, 10/15/30
     python benchmarks/spline_floor.py --motions punch --every 15 --noise 3
 """
@@ -45,6 +51,17 @@ def floor(motion_qpos: np.ndarray, keys: np.ndarray, key_qpos: np.ndarray,
     return err(basis @ c[:, 6:]), err(best)
 
 
+def relative_floor(motion_qpos: np.ndarray, keys: np.ndarray, key_qpos: np.ndarray,
+                   exact_qpos: np.ndarray) -> float:  # fmt: skip
+    """Mean absolute hinge error (deg) on the non-keyframes of the truth carrying the
+    keyframes' interpolated noise: ``truth + spline(noisy keys) - spline(exact keys)``."""
+    f = np.arange(len(motion_qpos))
+    noisy = MotionSpline.from_keyframes(keys, key_qpos).qpos(f)[:, 7:]
+    exact = MotionSpline.from_keyframes(keys, exact_qpos).qpos(f)[:, 7:]
+    rest = np.setdiff1d(f, keys)
+    return float(np.degrees(np.abs(noisy - exact)[rest]).mean())
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)  # fmt: skip
@@ -54,9 +71,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=1)
     args = ap.parse_args(argv)
     bench = benchmark("estimation")
-    print("| motion | every | noise | spline deg | best with keys fixed deg | ratio |")
-    print("|---|---|---|---|---|---|")
-    held = []
+    print("| motion | every | noise | spline deg | best with keys fixed deg | ratio "
+          "| relative floor deg | ratio |")
+    print("|---|---|---|---|---|---|---|---|")
+    held, held_rel = [], []
     for spec in bench.expand(args.motions):
         motion, _ = bench.make_motion(spec)
         q = np.asarray(motion.qpos)
@@ -65,11 +83,15 @@ def main(argv: list[str] | None = None) -> int:
                 keys = keyframe_numbers(len(q), k)
                 poses = noisy_keyframes(motion, keys, s, args.seed)
                 sp, best = floor(q, poses.frames, poses.qpos)
-                print(f"| {spec} | {k} | {s:g} | {sp:.2f} | {best:.2f} | {best / sp:.3f} |")
+                rel = relative_floor(q, poses.frames, poses.qpos, q[poses.frames])
+                print(f"| {spec} | {k} | {s:g} | {sp:.2f} | {best:.2f} | {best / sp:.3f} "
+                      f"| {rel:.2f} | {rel / sp:.3f} |")
                 if bench.family(spec) not in bench.TUNED and (k, s) == (15, 3.0):
                     held.append(best / sp)
+                    held_rel.append(rel / sp)
     if held:
-        print(f"\nheld-out rows every 15, noise 3: mean ratio {np.mean(held):.3f} over {len(held)}")
+        print(f"\nheld-out rows every 15, noise 3: mean ratio {np.mean(held):.3f} over {len(held)}"
+              f"; the relative floor's {np.mean(held_rel):.3f}")
     return 0
 
 
