@@ -1,0 +1,187 @@
+"""Where does the objective's own minimum lie? The refinement started at the truth.
+
+``benchmarks/objective_at_truth.py`` asks, link by link with every other link at the
+truth, whether the objective prefers the truth to the estimate. This script asks the
+same of the whole motion: the refinement (the self-check off) runs as usual, with its
+prior towards the spline through the keyframes, but starts from the truth instead of
+that spline: the keyframes stay as given (noisy ones too) and every other control value
+of the spline is fitted to the true motion by least squares (the representation's
+floor, ``benchmarks/spline_floor.py``: about 0.05 of the spline's error).
+
+- If the objective's minimum were at the truth, the refinement would stay there, and its
+  error would stay near that floor.
+- What it drifts to is where the objective (and the search) takes a motion that starts
+  right: no better optimiser of the same objective can be expected to end nearer the
+  truth. A ratio (to the spline) well above the floor means the objective, not the
+  optimiser, is what keeps the estimate from the truth.
+
+Per row: the spline's error, the start's (truth fitted, keyframes as given), the
+refinement from that start, and the usual refinement from the spline, each the mean
+absolute hinge error (deg) on the non-keyframes, with the ratios to the spline.
+
+    python benchmarks/start_at_truth.py --motions walk,run --every 15 --noise 3
+    python benchmarks/start_at_truth.py --motions clips,variants,unseen --shard 1/2
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+_HERE = Path(__file__).resolve().parent
+from sibling import benchmark  # noqa: E402 (before the folder leaves the path)
+
+sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
+
+from bodymodel.render import BodyRenderer  # noqa: E402
+from estimation.optimizer import _refine, _Run  # noqa: E402
+from estimation.settings import EstimateSettings  # noqa: E402
+from estimation.splines import MotionSpline  # noqa: E402
+from estimation.video_terms import VideoTerms  # noqa: E402
+
+CHANNELS = {
+    "all": np.arange(36),
+    "root": np.arange(6),
+    "flexion": 6 + 3 * np.arange(10) + 1,  # each link's middle hinge: what the search shifts
+    "other": np.setdiff1d(np.arange(6, 36), 6 + 3 * np.arange(10) + 1),
+}
+"""The channels (DOF indices) ``--truth-channels`` can start at the truth."""
+
+
+def truth_fitted(ms: MotionSpline, truth: np.ndarray,
+                 channels: np.ndarray = CHANNELS["all"]) -> MotionSpline:  # fmt: skip
+    """``ms`` with its free control values (all but the keyframes') fitted to the truth.
+
+    Args:
+        ms: the spline through the keyframes (subdivided: knots every few frames).
+        truth: (F, 37) the true poses of frames 0 .. F-1.
+        channels: the DOF indices fitted (the others keep ``ms``'s control values).
+
+    Returns:
+        The same knots and keyframe values, the other control values the least squares
+        fit of the truth's channel values (in ``ms``'s own frame, the root's rotation a
+        correction of its orientation).
+    """
+    f = np.arange(len(truth))
+    target = ms.qpos_to_values(truth, f)  # (F, 36)
+    spline = ms.spline
+    basis = spline.basis(f)
+    c = np.array(spline.control)
+    free = spline.free_rows
+    fixed = basis[:, ~free] @ c[~free]
+    sol, *_ = np.linalg.lstsq(basis[:, free], target - fixed, rcond=None)
+    rows = np.flatnonzero(free)
+    c[np.ix_(rows, channels)] = sol[:, channels]
+    return ms.with_spline(spline.with_control(c))
+
+
+def hinge_error(qpos: np.ndarray, truth: np.ndarray, keys: np.ndarray) -> float:
+    """Mean absolute hinge error (deg) on the non-keyframes."""
+    rest = np.setdiff1d(np.arange(len(truth)), keys)
+    return float(np.degrees(np.abs(qpos[rest, 7:] - truth[rest, 7:])).mean())
+
+
+def run_row(bench, spec: str, every: int, noise: float, seed: int, settings: dict,
+            channels: str = "all", baseline: bool = True) -> dict:  # fmt: skip
+    """One row: the errors of spline, start, refinement from the truth and (``baseline``)
+    from the spline; ``channels`` (a key of :data:`CHANNELS`) start at the truth."""
+    c = bench.synthetic_case(spec, every, noise, seed)
+    s = EstimateSettings(**{**settings, "self_check": False})
+    truth = np.asarray(c.motion.qpos)
+    keys, key_qpos = c.poses.frames, c.poses.qpos
+    f = np.arange(len(truth))
+    ms0 = MotionSpline.from_keyframes(keys, key_qpos).subdivide_every(s.knot_step)
+    start = truth_fitted(ms0, truth, CHANNELS[channels])
+    out = {"motion": spec, "family": bench.family(spec), "tuned": bench.family(spec) in bench.TUNED,
+           "every": every, "noise_deg": noise, "truth_channels": channels}  # fmt: skip
+    runs = [("from_truth", start)] + ([("from_spline", ms0)] if baseline else [])
+    for name, first in runs:
+        with BodyRenderer(c.body, c.camera, fast=True) as renderer:
+            terms = VideoTerms(c.body, c.camera, c.frames, s, renderer)
+            # the prior still pulls towards the spline through the keyframes (ms0)
+            run = _Run(keys, ms0, first, terms, keys[:0], key_qpos[:0])
+            _refine(run, s, c.fps)
+            out[name] = hinge_error(run.ms.qpos(f), truth, keys)
+    out["spline"] = hinge_error(ms0.qpos(f), truth, keys)
+    out["start"] = hinge_error(start.qpos(f), truth, keys)
+    return out
+
+
+HEADER = ("| motion | every | noise | spline deg | start (truth fitted) deg | ratio "
+          "| refined from the truth deg | ratio | refined from the spline deg | ratio |\n"
+          "|---|---|---|---|---|---|---|---|---|---|")
+
+
+def row_line(r: dict) -> str:
+    """One row of the table."""
+    sp = r["spline"]
+    cells = [f"{r[k]:.2f} | {r[k] / sp:.3f}" if k in r else "- | -"
+             for k in ("start", "from_truth", "from_spline")]  # fmt: skip
+    chans = r.get("truth_channels", "all")
+    return (f"| {r['motion']}{' (tuned)' if r['tuned'] else ''}"
+            f"{'' if chans == 'all' else f' ({chans} at the truth)'} | {r['every']} | "
+            f"{r['noise_deg']:g} | {sp:.2f} | {' | '.join(cells)} |")  # fmt: skip
+
+
+def summary_lines(rows: list[dict]) -> list[str]:
+    """Mean ratios to the spline of the start and both refinements, tuned and held out."""
+    out = []
+    for label, sel in (("tuned", [r for r in rows if r["tuned"]]),
+                       ("held-out", [r for r in rows if not r["tuned"]])):  # fmt: skip
+        if sel:
+            m = {k: np.mean([r[k] / r["spline"] for r in sel]) if all(k in r for r in sel)
+                 else float("nan") for k in ("start", "from_truth", "from_spline")}  # fmt: skip
+            out.append(f"{label}: {len(sel)} rows, mean ratio start {m['start']:.3f}, refined "
+                       f"from the truth {m['from_truth']:.3f}, from the spline "
+                       f"{m['from_spline']:.3f}")  # fmt: skip
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)  # fmt: skip
+    ap.add_argument("--motions", default="clips,variants,unseen")
+    ap.add_argument("--every", type=int, default=15)
+    ap.add_argument("--noise", type=float, default=3.0)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--settings", default="{}", help="JSON of EstimateSettings fields")
+    ap.add_argument("--shard", help="I/N: every N-th motion from the I-th")
+    ap.add_argument("--truth-channels", default="all", choices=sorted(CHANNELS),
+                    help="which channels start at the truth (default all)")
+    ap.add_argument("--no-baseline", action="store_true",
+                    help="skip the usual refinement from the spline")
+    ap.add_argument("--json", help="write the rows here")
+    ap.add_argument("--summary", help="print the table of JSON files written before "
+                    "(comma-separated, the shards') and run nothing")  # fmt: skip
+    args = ap.parse_args(argv)
+    if args.summary:
+        rows = [r for p in args.summary.split(",") for r in json.loads(Path(p).read_text())]
+        print(HEADER)
+        print("\n".join(row_line(r) for r in rows) + "\n\n" + "\n".join(summary_lines(rows)))
+        return 0
+    bench = benchmark("estimation")
+    specs = bench.expand(args.motions)
+    if args.shard:
+        i, n = (int(x) for x in args.shard.split("/"))
+        specs = specs[i - 1 :: n]
+    rows = []
+    print(HEADER)
+    for spec in specs:
+        r = run_row(bench, spec, args.every, args.noise, args.seed, json.loads(args.settings),
+                    args.truth_channels, not args.no_baseline)  # fmt: skip
+        rows.append(r)
+        print(row_line(r), flush=True)
+        if args.json:
+            Path(args.json).write_text(json.dumps(rows, indent=1))
+    print("\n" + "\n".join(summary_lines(rows)))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
