@@ -13,6 +13,12 @@ plus the difference between the spline through the noisy keyframes and the splin
 through the exact ones. The luminance term measures motion against templates lifted
 at the keyframes' poses, so a perfect luminance fit lands there, not on the truth.
 
+A third figure bounds what the default settings can reach without landmarks: they leave
+some hinges at the spline (the torso's and the head's, ``spline_links``, and those of
+at most ``held_range_deg`` of anatomical range: the knees' and elbows' sideways tilts,
+the knees' twists, the hips' abduction), so those keep the spline's error while the
+others are taken at the relative floor.
+
     python benchmarks/spline_floor.py                  # every benchmark motion, 10/15/30
     python benchmarks/spline_floor.py --motions punch --every 15 --noise 3
 """
@@ -30,6 +36,10 @@ from sibling import benchmark  # noqa: E402 (before the folder leaves the path)
 
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 
+from bodymodel.dynamics import LINK_DOFS  # noqa: E402
+from bodymodel.ranges import joint_range_deg  # noqa: E402
+from bodymodel.skeleton import HINGE_NAMES, LINK_NAMES  # noqa: E402
+from estimation.settings import EstimateSettings  # noqa: E402
 from estimation.splines import MotionSpline  # noqa: E402
 from estimation.synth import keyframe_numbers, noisy_keyframes  # noqa: E402
 
@@ -51,15 +61,44 @@ def floor(motion_qpos: np.ndarray, keys: np.ndarray, key_qpos: np.ndarray,
     return err(basis @ c[:, 6:]), err(best)
 
 
-def relative_floor(motion_qpos: np.ndarray, keys: np.ndarray, key_qpos: np.ndarray,
-                   exact_qpos: np.ndarray) -> float:  # fmt: skip
-    """Mean absolute hinge error (deg) on the non-keyframes of the truth carrying the
-    keyframes' interpolated noise: ``truth + spline(noisy keys) - spline(exact keys)``."""
+def hinge_floors(motion_qpos: np.ndarray, keys: np.ndarray, key_qpos: np.ndarray,
+                 exact_qpos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """(30,) each, per hinge, mean absolute error (deg) on the non-keyframes: of the
+    spline, and of the truth carrying the keyframes' interpolated noise (``truth +
+    spline(noisy keys) - spline(exact keys)``)."""
     f = np.arange(len(motion_qpos))
     noisy = MotionSpline.from_keyframes(keys, key_qpos).qpos(f)[:, 7:]
     exact = MotionSpline.from_keyframes(keys, exact_qpos).qpos(f)[:, 7:]
     rest = np.setdiff1d(f, keys)
-    return float(np.degrees(np.abs(noisy - exact)[rest]).mean())
+    spline = np.degrees(np.abs(noisy - motion_qpos[:, 7:])[rest]).mean(0)
+    return spline, np.degrees(np.abs(noisy - exact)[rest]).mean(0)
+
+
+def relative_floor(motion_qpos: np.ndarray, keys: np.ndarray, key_qpos: np.ndarray,
+                   exact_qpos: np.ndarray) -> float:  # fmt: skip
+    """Mean absolute hinge error (deg) on the non-keyframes of the truth carrying the
+    keyframes' interpolated noise (:func:`hinge_floors`)."""
+    return float(hinge_floors(motion_qpos, keys, key_qpos, exact_qpos)[1].mean())
+
+
+def unrefined_hinges(settings: EstimateSettings) -> np.ndarray:
+    """(30,) bool: the hinges (``HINGE_NAMES``) that ``settings`` leave at the spline
+    without landmarks: those of its ``spline_links`` and those of at most
+    ``held_range_deg`` of anatomical range."""
+    out = np.array([np.ptp(joint_range_deg(h)) <= settings.held_range_deg for h in HINGE_NAMES])
+    for name in settings.spline_links:
+        dofs = LINK_DOFS[LINK_NAMES.index(name)]
+        out[dofs.start - 6 : dofs.stop - 6] = True  # hinge index = DOF index - 6
+    return out
+
+
+def settings_bound(motion_qpos: np.ndarray, keys: np.ndarray, key_qpos: np.ndarray,
+                   exact_qpos: np.ndarray, settings: EstimateSettings) -> float:  # fmt: skip
+    """Mean absolute hinge error (deg) on the non-keyframes of the best that ``settings``
+    allow: the hinges they leave at the spline with its error, the others at the
+    relative floor."""
+    spline, rel = hinge_floors(motion_qpos, keys, key_qpos, exact_qpos)
+    return float(np.where(unrefined_hinges(settings), spline, rel).mean())
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -72,9 +111,10 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     bench = benchmark("estimation")
     print("| motion | every | noise | spline deg | best with keys fixed deg | ratio "
-          "| relative floor deg | ratio |")
-    print("|---|---|---|---|---|---|---|---|")
-    held, held_rel = [], []
+          "| relative floor deg | ratio | the defaults' bound deg | ratio |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    held, held_rel, held_bound = [], [], []
+    defaults = EstimateSettings()
     for spec in bench.expand(args.motions):
         motion, _ = bench.make_motion(spec)
         q = np.asarray(motion.qpos)
@@ -84,14 +124,17 @@ def main(argv: list[str] | None = None) -> int:
                 poses = noisy_keyframes(motion, keys, s, args.seed)
                 sp, best = floor(q, poses.frames, poses.qpos)
                 rel = relative_floor(q, poses.frames, poses.qpos, q[poses.frames])
+                bound = settings_bound(q, poses.frames, poses.qpos, q[poses.frames], defaults)
                 print(f"| {spec} | {k} | {s:g} | {sp:.2f} | {best:.2f} | {best / sp:.3f} "
-                      f"| {rel:.2f} | {rel / sp:.3f} |")
+                      f"| {rel:.2f} | {rel / sp:.3f} | {bound:.2f} | {bound / sp:.3f} |")
                 if bench.family(spec) not in bench.TUNED and (k, s) == (15, 3.0):
                     held.append(best / sp)
                     held_rel.append(rel / sp)
+                    held_bound.append(bound / sp)
     if held:
         print(f"\nheld-out rows every 15, noise 3: mean ratio {np.mean(held):.3f} over {len(held)}"
-              f"; the relative floor's {np.mean(held_rel):.3f}")
+              f"; the relative floor's {np.mean(held_rel):.3f}; the defaults' bound "
+              f"{np.mean(held_bound):.3f}")
     return 0
 
 
