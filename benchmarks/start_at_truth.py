@@ -45,13 +45,20 @@ from estimation.settings import EstimateSettings  # noqa: E402
 from estimation.splines import MotionSpline  # noqa: E402
 from estimation.video_terms import VideoTerms  # noqa: E402
 
+_FLEXION = 6 + 3 * np.arange(10) + 1  # each link's middle hinge: what the search shifts
+_UNREFINED = 6 + np.flatnonzero(benchmark("spline_floor").unrefined_hinges(EstimateSettings()))
 CHANNELS = {
     "all": np.arange(36),
     "root": np.arange(6),
-    "flexion": 6 + 3 * np.arange(10) + 1,  # each link's middle hinge: what the search shifts
-    "other": np.setdiff1d(np.arange(6, 36), 6 + 3 * np.arange(10) + 1),
+    "flexion": _FLEXION,
+    "other": np.setdiff1d(np.arange(6, 36), _FLEXION),
+    "unrefined": _UNREFINED,
+    "refined_other": np.setdiff1d(np.arange(6, 36), np.union1d(_FLEXION, _UNREFINED)),
 }
-"""The channels (DOF indices) ``--truth-channels`` can start at the truth."""
+"""The channels (DOF indices) ``--truth-channels`` can start at the truth: all, the
+root's, the flexions (the hinges the search shifts), the other hinges, the hinges the
+default settings leave at the spline (``benchmarks/spline_floor.py``), the other hinges
+the refinement moves."""
 
 
 def truth_fitted(ms: MotionSpline, truth: np.ndarray,
@@ -130,16 +137,21 @@ def row_line(r: dict) -> str:
 
 
 def summary_lines(rows: list[dict]) -> list[str]:
-    """Mean ratios to the spline of the start and both refinements, tuned and held out."""
+    """Mean ratios to the spline of the start and both refinements, tuned and held out,
+    per choice of the channels started at the truth."""
     out = []
-    for label, sel in (("tuned", [r for r in rows if r["tuned"]]),
-                       ("held-out", [r for r in rows if not r["tuned"]])):  # fmt: skip
-        if sel:
-            m = {k: np.mean([r[k] / r["spline"] for r in sel]) if all(k in r for r in sel)
-                 else float("nan") for k in ("start", "from_truth", "from_spline")}  # fmt: skip
-            out.append(f"{label}: {len(sel)} rows, mean ratio start {m['start']:.3f}, refined "
-                       f"from the truth {m['from_truth']:.3f}, from the spline "
-                       f"{m['from_spline']:.3f}")  # fmt: skip
+    for chans in dict.fromkeys(r.get("truth_channels", "all") for r in rows):
+        mine = [r for r in rows if r.get("truth_channels", "all") == chans]
+        for label, sel in (("tuned", [r for r in mine if r["tuned"]]),
+                           ("held-out", [r for r in mine if not r["tuned"]])):  # fmt: skip
+            if not sel:
+                continue
+            m = {k: f"{np.mean([r[k] / r['spline'] for r in sel]):.3f}"
+                 if all(k in r for r in sel) else "-"
+                 for k in ("start", "from_truth", "from_spline")}  # fmt: skip
+            out.append(f"{chans} at the truth, {label}: {len(sel)} rows, mean ratio start "
+                       f"{m['start']}, refined from the truth {m['from_truth']}, from the spline "
+                       f"{m['from_spline']}")  # fmt: skip
     return out
 
 
