@@ -138,10 +138,13 @@ def row_line(r: dict) -> str:
 
 def summary_lines(rows: list[dict]) -> list[str]:
     """Mean ratios to the spline of the start and both refinements, tuned and held out,
-    per choice of the channels started at the truth."""
+    per keyframe spacing, noise and choice of the channels started at the truth."""
     out = []
-    for chans in dict.fromkeys(r.get("truth_channels", "all") for r in rows):
-        mine = [r for r in rows if r.get("truth_channels", "all") == chans]
+    def case(r: dict) -> tuple:
+        return r.get("truth_channels", "all"), r["every"], r["noise_deg"]
+
+    for chans, every, noise in dict.fromkeys(case(r) for r in rows):
+        mine = [r for r in rows if case(r) == (chans, every, noise)]
         for label, sel in (("tuned", [r for r in mine if r["tuned"]]),
                            ("held-out", [r for r in mine if not r["tuned"]])):  # fmt: skip
             if not sel:
@@ -149,7 +152,8 @@ def summary_lines(rows: list[dict]) -> list[str]:
             m = {k: f"{np.mean([r[k] / r['spline'] for r in sel]):.3f}"
                  if all(k in r for r in sel) else "-"
                  for k in ("start", "from_truth", "from_spline")}  # fmt: skip
-            out.append(f"{chans} at the truth, {label}: {len(sel)} rows, mean ratio start "
+            out.append(f"every {every}, noise {noise:g}, {chans} at the truth, {label}: "
+                       f"{len(sel)} rows, mean ratio start "
                        f"{m['start']}, refined from the truth {m['from_truth']}, from the spline "
                        f"{m['from_spline']}")  # fmt: skip
     return out
