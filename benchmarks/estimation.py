@@ -215,14 +215,18 @@ class SyntheticCase:
     synth: SynthResult
 
 
-def synthetic_case(spec: str, every: int, noise: float, seed: int) -> SyntheticCase:
-    """Render ``spec`` (a motion of :func:`make_motion`) at 320x240 with keyframes every
-    ``every`` frames and ``noise`` deg of keyframe noise, and read it back."""
+def synthetic_case(spec: str, every: int, noise: float, seed: int,
+                   size: tuple[int, int] = (320, 240)) -> SyntheticCase:  # fmt: skip
+    """Render ``spec`` (a motion of :func:`make_motion`) at ``size`` (width, height;
+    320x240 by default) with keyframes every ``every`` frames and ``noise`` deg of
+    keyframe noise, and read it back."""
     motion, view = make_motion(spec)
     body = get_body(motion.body)
-    cam = framing_camera(motion, 320, 240, *VIEWS[view]) if view else None
+    w, h = size
+    cam = framing_camera(motion, w, h, *VIEWS[view]) if view else None
     with tempfile.TemporaryDirectory() as tmp:
-        res = synthesise(motion, tmp, every=every, noise_deg=noise, camera=cam, seed=seed)
+        res = synthesise(motion, tmp, every=every, noise_deg=noise, width=w, height=h,
+                         camera=cam, seed=seed)  # fmt: skip
         with VideoReader(res.video) as v:
             frames, fps = v.read(), v.fps
         cam = Camera.load(res.camera)
@@ -231,14 +235,15 @@ def synthetic_case(spec: str, every: int, noise: float, seed: int) -> SyntheticC
 
 
 def run_case(spec: str, every: int, noise: float, methods: list[str], settings: dict,
-             seed: int, landmarks_px: float | None = None) -> dict:  # fmt: skip
-    """One row: synthesise, estimate with every method, score.
+             seed: int, landmarks_px: float | None = None,
+             size: tuple[int, int] = (320, 240)) -> dict:  # fmt: skip
+    """One row: synthesise (at ``size``), estimate with every method, score.
 
     With ``landmarks_px`` the estimate also gets 2D landmarks made from the true joints
     with that much noise (:func:`~estimation.synth.synthetic_landmarks`): an ideal pose
     model, the landmark term's best case.
     """
-    c = synthetic_case(spec, every, noise, seed)
+    c = synthetic_case(spec, every, noise, seed, size)
     motion, body, cam, frames, fps, poses, res = (c.motion, c.body, c.camera, c.frames, c.fps,
                                                   c.poses, c.synth)  # fmt: skip
     row = {"motion": spec, "family": family(spec), "tuned": family(spec) in TUNED,
@@ -249,6 +254,8 @@ def run_case(spec: str, every: int, noise: float, methods: list[str], settings: 
                                        seed=seed + 11)  # fmt: skip
         targets = LandmarkTargets.from_landmarks(lm, conf, EstimateSettings().landmark_sigma)
         row["landmarks_px"] = landmarks_px
+    if size != (320, 240):
+        row["size"] = f"{size[0]}x{size[1]}"
     for method in methods:
         name = method
         free = method.endswith(FREE)
@@ -596,6 +603,8 @@ def main(argv: list[str] | None = None) -> int:
                     help="give the estimate 2D landmarks of the true joints with PX pixels "
                     "of noise (an ideal pose model)")  # fmt: skip
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--size", default="320x240", help="WxH of the synthetic videos "
+                    "(default 320x240; the settings' pixel figures stay as given)")  # fmt: skip
     args = ap.parse_args(argv)
     methods = args.methods.split(",")
     if args.summary:
@@ -614,6 +623,11 @@ def main(argv: list[str] | None = None) -> int:
                 )
             )
         return 0
+    try:
+        size = tuple(int(v) for v in args.size.lower().split("x"))
+        assert len(size) == 2 and min(size) >= 16
+    except (ValueError, AssertionError):
+        raise SystemExit(f"--size must be WxH, e.g. 640x480: {args.size!r}") from None
     candidates = json.loads(args.candidates) if args.candidates else [json.loads(args.settings)]
     grid = [(int(k), float(s)) for k in args.every.split(",") for s in args.noise.split(",")]
     # the goal case first, so that a run cut short still has it for every motion
@@ -633,7 +647,7 @@ def main(argv: list[str] | None = None) -> int:
     t0 = time.perf_counter()
     with ProcessPoolExecutor(max_workers=max(1, args.jobs)) as pool:
         futures = [pool.submit(run_case, spec, k, s, methods, candidates[ci], args.seed,
-                               args.landmarks) for ci, (spec, k, s) in jobs]  # fmt: skip
+                               args.landmarks, size) for ci, (spec, k, s) in jobs]  # fmt: skip
         for (ci, _), fut in zip(jobs, futures):
             row = fut.result()
             rows_by_candidate[ci].append(row)

@@ -20,7 +20,7 @@ refinement from that start, and the usual refinement from the spline, each the m
 absolute hinge error (deg) on the non-keyframes, with the ratios to the spline.
 
     python benchmarks/start_at_truth.py --motions walk,run --every 15 --noise 3
-    python benchmarks/start_at_truth.py --motions clips,variants,unseen --shard 1/2
+    python benchmarks/start_at_truth.py --motions clips,variants,unseen --shard 0/2
 """
 
 from __future__ import annotations
@@ -167,7 +167,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--noise", type=float, default=3.0)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--settings", default="{}", help="JSON of EstimateSettings fields")
-    ap.add_argument("--shard", help="I/N: every N-th motion from the I-th")
+    ap.add_argument("--shard", help="I/N: every N-th motion from the I-th (from 0)")
     ap.add_argument("--truth-channels", default="all", choices=sorted(CHANNELS),
                     help="which channels start at the truth (default all)")
     ap.add_argument("--no-baseline", action="store_true",
@@ -185,7 +185,7 @@ def main(argv: list[str] | None = None) -> int:
     specs = bench.expand(args.motions)
     if args.shard:
         i, n = (int(x) for x in args.shard.split("/"))
-        specs = specs[i - 1 :: n]
+        specs = specs[i::n]
     rows = []
     print(HEADER)
     for spec in specs:
