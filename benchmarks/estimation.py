@@ -625,9 +625,10 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     try:
         size = tuple(int(v) for v in args.size.lower().split("x"))
-        assert len(size) == 2 and min(size) >= 16
-    except (ValueError, AssertionError):
-        raise SystemExit(f"--size must be WxH, e.g. 640x480: {args.size!r}") from None
+    except ValueError:
+        size = ()
+    if len(size) != 2 or min(size) < 16:
+        raise SystemExit(f"--size must be WxH, e.g. 640x480: {args.size!r}")
     candidates = json.loads(args.candidates) if args.candidates else [json.loads(args.settings)]
     grid = [(int(k), float(s)) for k in args.every.split(",") for s in args.noise.split(",")]
     # the goal case first, so that a run cut short still has it for every motion

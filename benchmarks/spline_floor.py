@@ -74,13 +74,6 @@ def hinge_floors(motion_qpos: np.ndarray, keys: np.ndarray, key_qpos: np.ndarray
     return spline, np.degrees(np.abs(noisy - exact)[rest]).mean(0)
 
 
-def relative_floor(motion_qpos: np.ndarray, keys: np.ndarray, key_qpos: np.ndarray,
-                   exact_qpos: np.ndarray) -> float:  # fmt: skip
-    """Mean absolute hinge error (deg) on the non-keyframes of the truth carrying the
-    keyframes' interpolated noise (:func:`hinge_floors`)."""
-    return float(hinge_floors(motion_qpos, keys, key_qpos, exact_qpos)[1].mean())
-
-
 def unrefined_hinges(settings: EstimateSettings) -> np.ndarray:
     """(30,) bool: the hinges (``HINGE_NAMES``) that ``settings`` leave at the spline
     without landmarks: those of its ``spline_links`` and those of at most
@@ -90,15 +83,6 @@ def unrefined_hinges(settings: EstimateSettings) -> np.ndarray:
         dofs = LINK_DOFS[LINK_NAMES.index(name)]
         out[dofs.start - 6 : dofs.stop - 6] = True  # hinge index = DOF index - 6
     return out
-
-
-def settings_bound(motion_qpos: np.ndarray, keys: np.ndarray, key_qpos: np.ndarray,
-                   exact_qpos: np.ndarray, settings: EstimateSettings) -> float:  # fmt: skip
-    """Mean absolute hinge error (deg) on the non-keyframes of the best that ``settings``
-    allow: the hinges they leave at the spline with its error, the others at the
-    relative floor."""
-    spline, rel = hinge_floors(motion_qpos, keys, key_qpos, exact_qpos)
-    return float(np.where(unrefined_hinges(settings), spline, rel).mean())
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -114,7 +98,7 @@ def main(argv: list[str] | None = None) -> int:
           "| relative floor deg | ratio | the defaults' bound deg | ratio |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     held, held_rel, held_bound = [], [], []
-    defaults = EstimateSettings()
+    unrefined = unrefined_hinges(EstimateSettings())
     for spec in bench.expand(args.motions):
         motion, _ = bench.make_motion(spec)
         q = np.asarray(motion.qpos)
@@ -123,8 +107,10 @@ def main(argv: list[str] | None = None) -> int:
                 keys = keyframe_numbers(len(q), k)
                 poses = noisy_keyframes(motion, keys, s, args.seed)
                 sp, best = floor(q, poses.frames, poses.qpos)
-                rel = relative_floor(q, poses.frames, poses.qpos, q[poses.frames])
-                bound = settings_bound(q, poses.frames, poses.qpos, q[poses.frames], defaults)
+                sp_h, rel_h = hinge_floors(q, poses.frames, poses.qpos, q[poses.frames])
+                rel = float(rel_h.mean())
+                # the defaults' bound: their unrefined hinges keep the spline's error
+                bound = float(np.where(unrefined, sp_h, rel_h).mean())
                 print(f"| {spec} | {k} | {s:g} | {sp:.2f} | {best:.2f} | {best / sp:.3f} "
                       f"| {rel:.2f} | {rel / sp:.3f} | {bound:.2f} | {bound / sp:.3f} |")
                 if bench.family(spec) not in bench.TUNED and (k, s) == (15, 3.0):

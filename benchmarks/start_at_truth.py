@@ -41,6 +41,7 @@ sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 
 from bodymodel.render import BodyRenderer  # noqa: E402
 from estimation.optimizer import _refine, _Run  # noqa: E402
+from estimation.self_check import hinge_abs_deg  # noqa: E402
 from estimation.settings import EstimateSettings  # noqa: E402
 from estimation.splines import MotionSpline  # noqa: E402
 from estimation.video_terms import VideoTerms  # noqa: E402
@@ -91,7 +92,7 @@ def truth_fitted(ms: MotionSpline, truth: np.ndarray,
 def hinge_error(qpos: np.ndarray, truth: np.ndarray, keys: np.ndarray) -> float:
     """Mean absolute hinge error (deg) on the non-keyframes."""
     rest = np.setdiff1d(np.arange(len(truth)), keys)
-    return float(np.degrees(np.abs(qpos[rest, 7:] - truth[rest, 7:])).mean())
+    return hinge_abs_deg(qpos[rest], truth[rest])
 
 
 def run_row(bench, spec: str, every: int, noise: float, seed: int, settings: dict,
@@ -139,10 +140,11 @@ def row_line(r: dict) -> str:
 def summary_lines(rows: list[dict]) -> list[str]:
     """Mean ratios to the spline of the start and both refinements, tuned and held out,
     per keyframe spacing, noise and choice of the channels started at the truth."""
-    out = []
+
     def case(r: dict) -> tuple:
         return r.get("truth_channels", "all"), r["every"], r["noise_deg"]
 
+    out = []
     for chans, every, noise in dict.fromkeys(case(r) for r in rows):
         mine = [r for r in rows if case(r) == (chans, every, noise)]
         for label, sel in (("tuned", [r for r in mine if r["tuned"]]),
