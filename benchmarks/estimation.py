@@ -216,17 +216,18 @@ class SyntheticCase:
 
 
 def synthetic_case(spec: str, every: int, noise: float, seed: int,
-                   size: tuple[int, int] = (320, 240)) -> SyntheticCase:  # fmt: skip
+                   size: tuple[int, int] = (320, 240), lighting: str = "lit") -> SyntheticCase:  # fmt: skip
     """Render ``spec`` (a motion of :func:`make_motion`) at ``size`` (width, height;
     320x240 by default) with keyframes every ``every`` frames and ``noise`` deg of
-    keyframe noise, and read it back."""
+    keyframe noise, lit as ``lighting`` says (:data:`estimation.synth.LIGHTINGS`), and
+    read it back."""
     motion, view = make_motion(spec)
     body = get_body(motion.body)
     w, h = size
     cam = framing_camera(motion, w, h, *VIEWS[view]) if view else None
     with tempfile.TemporaryDirectory() as tmp:
         res = synthesise(motion, tmp, every=every, noise_deg=noise, width=w, height=h,
-                         camera=cam, seed=seed)  # fmt: skip
+                         camera=cam, seed=seed, lighting=lighting)  # fmt: skip
         with VideoReader(res.video) as v:
             frames, fps = v.read(), v.fps
         cam = Camera.load(res.camera)

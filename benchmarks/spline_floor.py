@@ -37,8 +37,8 @@ from sibling import benchmark  # noqa: E402 (before the folder leaves the path)
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 
 from bodymodel.dynamics import LINK_DOFS  # noqa: E402
-from bodymodel.ranges import joint_range_deg  # noqa: E402
 from bodymodel.skeleton import HINGE_NAMES, LINK_NAMES  # noqa: E402
+from estimation.link_problem import held_dof  # noqa: E402
 from estimation.settings import EstimateSettings  # noqa: E402
 from estimation.splines import MotionSpline  # noqa: E402
 from estimation.synth import keyframe_numbers, noisy_keyframes  # noqa: E402
@@ -78,7 +78,7 @@ def unrefined_hinges(settings: EstimateSettings) -> np.ndarray:
     """(30,) bool: the hinges (``HINGE_NAMES``) that ``settings`` leave at the spline
     without landmarks: those of its ``spline_links`` and those of at most
     ``held_range_deg`` of anatomical range."""
-    out = np.array([np.ptp(joint_range_deg(h)) <= settings.held_range_deg for h in HINGE_NAMES])
+    out = np.array([held_dof(6 + i, settings.held_range_deg) for i in range(len(HINGE_NAMES))])
     for name in settings.spline_links:
         dofs = LINK_DOFS[LINK_NAMES.index(name)]
         out[dofs.start - 6 : dofs.stop - 6] = True  # hinge index = DOF index - 6

@@ -40,10 +40,12 @@ from sibling import benchmark  # noqa: E402 (before the folder leaves the path)
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 
 from bodymodel.render import BodyRenderer  # noqa: E402
+from bodymodel.skeleton import HINGE_NAMES  # noqa: E402
 from estimation.optimizer import _refine, _Run  # noqa: E402
 from estimation.self_check import hinge_abs_deg  # noqa: E402
 from estimation.settings import EstimateSettings  # noqa: E402
 from estimation.splines import MotionSpline  # noqa: E402
+from estimation.synth import LIGHTINGS  # noqa: E402
 from estimation.video_terms import VideoTerms  # noqa: E402
 
 _FLEXION = 6 + 3 * np.arange(10) + 1  # each link's middle hinge: what the search shifts
@@ -95,11 +97,19 @@ def hinge_error(qpos: np.ndarray, truth: np.ndarray, keys: np.ndarray) -> float:
     return hinge_abs_deg(qpos[rest], truth[rest])
 
 
+def per_hinge_deg(qpos: np.ndarray, truth: np.ndarray, keys: np.ndarray) -> list[float]:
+    """(30,) mean absolute error (deg) of each hinge on the non-keyframes."""
+    rest = np.setdiff1d(np.arange(len(truth)), keys)
+    return np.degrees(np.abs(qpos[rest, 7:] - truth[rest, 7:])).mean(0).tolist()
+
+
 def run_row(bench, spec: str, every: int, noise: float, seed: int, settings: dict,
-            channels: str = "all", baseline: bool = True) -> dict:  # fmt: skip
+            channels: str = "all", baseline: bool = True, lighting: str = "lit") -> dict:  # fmt: skip
     """One row: the errors of spline, start, refinement from the truth and (``baseline``)
-    from the spline; ``channels`` (a key of :data:`CHANNELS`) start at the truth."""
-    c = bench.synthetic_case(spec, every, noise, seed)
+    from the spline, overall and per hinge (``per_hinge``: name -> the same errors);
+    ``channels`` (a key of :data:`CHANNELS`) start at the truth; the video is lit as
+    ``lighting`` says (:data:`estimation.synth.LIGHTINGS`)."""
+    c = bench.synthetic_case(spec, every, noise, seed, lighting=lighting)
     s = EstimateSettings(**{**settings, "self_check": False})
     truth = np.asarray(c.motion.qpos)
     keys, key_qpos = c.poses.frames, c.poses.qpos
@@ -108,7 +118,10 @@ def run_row(bench, spec: str, every: int, noise: float, seed: int, settings: dic
     start = truth_fitted(ms0, truth, CHANNELS[channels])
     out = {"motion": spec, "family": bench.family(spec), "tuned": bench.family(spec) in bench.TUNED,
            "every": every, "noise_deg": noise, "truth_channels": channels}  # fmt: skip
+    if lighting != "lit":
+        out["lighting"] = lighting
     runs = [("from_truth", start)] + ([("from_spline", ms0)] if baseline else [])
+    per = {}
     for name, first in runs:
         with BodyRenderer(c.body, c.camera, fast=True) as renderer:
             terms = VideoTerms(c.body, c.camera, c.frames, s, renderer)
@@ -116,8 +129,23 @@ def run_row(bench, spec: str, every: int, noise: float, seed: int, settings: dic
             run = _Run(keys, ms0, first, terms, keys[:0], key_qpos[:0])
             _refine(run, s, c.fps)
             out[name] = hinge_error(run.ms.qpos(f), truth, keys)
+            per[name] = per_hinge_deg(run.ms.qpos(f), truth, keys)
     out["spline"] = hinge_error(ms0.qpos(f), truth, keys)
     out["start"] = hinge_error(start.qpos(f), truth, keys)
+    per["spline"] = per_hinge_deg(ms0.qpos(f), truth, keys)
+    per["start"] = per_hinge_deg(start.qpos(f), truth, keys)
+    out["per_hinge"] = {h: {k: per[k][i] for k in ("spline", "start", *dict(runs))}
+                        for i, h in enumerate(HINGE_NAMES)}  # fmt: skip
+    return out
+
+
+def hinge_lines(r: dict, top: int = 10) -> list[str]:
+    """The ``top`` hinges the refinement from the truth leaves furthest from it."""
+    per = r.get("per_hinge", {})
+    worst = sorted(per, key=lambda h: -per[h]["from_truth"])[:top]
+    cols = [k for k in ("spline", "start", "from_truth", "from_spline") if worst and k in per[worst[0]]]
+    out = [f"  {r['motion']}, the hinges furthest from the truth (deg: {', '.join(cols)}):"]
+    out += [f"    {h:14s} " + " ".join(f"{per[h][k]:6.2f}" for k in cols) for h in worst]
     return out
 
 
@@ -132,7 +160,8 @@ def row_line(r: dict) -> str:
     cells = [f"{r[k]:.2f} | {r[k] / sp:.3f}" if k in r else "- | -"
              for k in ("start", "from_truth", "from_spline")]  # fmt: skip
     chans = r.get("truth_channels", "all")
-    return (f"| {r['motion']}{' (tuned)' if r['tuned'] else ''}"
+    light = f" ({r['lighting']} light)" if "lighting" in r else ""
+    return (f"| {r['motion']}{' (tuned)' if r['tuned'] else ''}{light}"
             f"{'' if chans == 'all' else f' ({chans} at the truth)'} | {r['every']} | "
             f"{r['noise_deg']:g} | {sp:.2f} | {' | '.join(cells)} |")  # fmt: skip
 
@@ -142,11 +171,11 @@ def summary_lines(rows: list[dict]) -> list[str]:
     per keyframe spacing, noise and choice of the channels started at the truth."""
 
     def case(r: dict) -> tuple:
-        return r.get("truth_channels", "all"), r["every"], r["noise_deg"]
+        return r.get("truth_channels", "all"), r["every"], r["noise_deg"], r.get("lighting", "lit")
 
     out = []
-    for chans, every, noise in dict.fromkeys(case(r) for r in rows):
-        mine = [r for r in rows if case(r) == (chans, every, noise)]
+    for chans, every, noise, light in dict.fromkeys(case(r) for r in rows):
+        mine = [r for r in rows if case(r) == (chans, every, noise, light)]
         for label, sel in (("tuned", [r for r in mine if r["tuned"]]),
                            ("held-out", [r for r in mine if not r["tuned"]])):  # fmt: skip
             if not sel:
@@ -154,7 +183,8 @@ def summary_lines(rows: list[dict]) -> list[str]:
             m = {k: f"{np.mean([r[k] / r['spline'] for r in sel]):.3f}"
                  if all(k in r for r in sel) else "-"
                  for k in ("start", "from_truth", "from_spline")}  # fmt: skip
-            out.append(f"every {every}, noise {noise:g}, {chans} at the truth, {label}: "
+            lit = "" if light == "lit" else f", {light} light"
+            out.append(f"every {every}, noise {noise:g}{lit}, {chans} at the truth, {label}: "
                        f"{len(sel)} rows, mean ratio start "
                        f"{m['start']}, refined from the truth {m['from_truth']}, from the spline "
                        f"{m['from_spline']}")  # fmt: skip
@@ -174,6 +204,10 @@ def main(argv: list[str] | None = None) -> int:
                     help="which channels start at the truth (default all)")
     ap.add_argument("--no-baseline", action="store_true",
                     help="skip the usual refinement from the spline")
+    ap.add_argument("--lighting", default="lit", choices=LIGHTINGS,
+                    help="how the synthetic video is lit (flat: ambient light only)")
+    ap.add_argument("--per-hinge", action="store_true",
+                    help="also print each row's hinges furthest from the truth")
     ap.add_argument("--json", help="write the rows here")
     ap.add_argument("--summary", help="print the table of JSON files written before "
                     "(comma-separated, the shards') and run nothing")  # fmt: skip
@@ -192,9 +226,11 @@ def main(argv: list[str] | None = None) -> int:
     print(HEADER)
     for spec in specs:
         r = run_row(bench, spec, args.every, args.noise, args.seed, json.loads(args.settings),
-                    args.truth_channels, not args.no_baseline)  # fmt: skip
+                    args.truth_channels, not args.no_baseline, args.lighting)  # fmt: skip
         rows.append(r)
         print(row_line(r), flush=True)
+        if args.per_hinge:
+            print("\n".join(hinge_lines(r)), flush=True)
         if args.json:
             Path(args.json).write_text(json.dumps(rows, indent=1))
     print("\n" + "\n".join(summary_lines(rows)))

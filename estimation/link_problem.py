@@ -79,6 +79,13 @@ def _axis_rotations(angles: np.ndarray) -> np.ndarray:
     return r
 
 
+def held_dof(dof: int, held_range_deg: float) -> bool:
+    """Whether a link's solve leaves DOF ``dof`` (0..35, ``DOF_NAMES``) at its current
+    value: a hinge of at most ``held_range_deg`` of anatomical range (the root's six
+    channels are never held)."""
+    return dof >= 6 and bool(np.ptp(joint_range_deg(DOF_NAMES[dof])) <= held_range_deg)
+
+
 class LinkProblem:
     """One link's least-squares problem over its control values.
 
@@ -127,9 +134,7 @@ class LinkProblem:
         )
         # the channels the solve moves (indices into ch): all but the held hinges, those
         # of at most held_range_deg of anatomical range, which keep their values
-        held = settings.held_range_deg
-        self.mv = np.flatnonzero([d < 6 or np.ptp(joint_range_deg(DOF_NAMES[d])) > held
-                                  for d in self.ch])  # fmt: skip
+        self.mv = np.flatnonzero([not held_dof(d, settings.held_range_deg) for d in self.ch])
         self.nmv = len(self.mv)
         self.ch_of = {}
         col = 0
@@ -353,13 +358,21 @@ class LinkProblem:
     def _quantities(self, values: np.ndarray) -> dict[str, np.ndarray]:
         """Per-frame image measurements; frame f's depend on frame f's values only."""
         poses = self._poses(values)
-        pts = np.empty_like(self.local_pts)
-        for j, cols in self.anchor_cols.items():
-            rot, pos = poses[j]
-            pts[:, cols] = np.einsum("fij,fnj->fni", rot, self.local_pts[:, cols]) + pos[:, None, :]
+        shading = self.t.shading
+        if shading is None:
+            pts = np.empty_like(self.local_pts)
+            for j, cols in self.anchor_cols.items():
+                rot, pos = poses[j]
+                pts[:, cols] = (np.einsum("fij,fnj->fni", rot, self.local_pts[:, cols])
+                                + pos[:, None, :])  # fmt: skip
+        else:
+            pts, nrm = self._world(values)
         uv, _ = self.t.camera.project(pts)
         uv = np.nan_to_num(uv, nan=-1e3)
-        out = {"vals": sample_pixels(self.images, uv),
+        vals = sample_pixels(self.images, uv)
+        if shading is not None:  # the albedo: brightness less the scene's shading
+            vals = shading.albedo(vals, nrm)
+        out = {"vals": vals,
                "sil": np.minimum(self.t.silhouette_distance(uv) / self.sil_cap, 1.0)}  # fmt: skip
         if self.cover_block is not None:
             out["cover"] = cover_residuals(uv[:, self.cover_cols], self.cover, self.cover_gap,

@@ -100,6 +100,7 @@ from estimation.settings import (
     EstimateSettings,
     LinkReport,
 )
+from estimation.shading import fit_shading
 from estimation.splines import MotionSpline
 from estimation.video_terms import VideoTerms
 
@@ -171,6 +172,12 @@ def _refine(run: _Run, s: EstimateSettings, fps: float, reports: list[LinkReport
     t_run = time.perf_counter()
     frames = np.arange(round(float(run.ms.spline.knots[-1])) + 1)
     kept = s.spline_links
+    if s.shading:  # from the keyframes' images at their poses (exact in the spline)
+        run.terms.cache.update(run.ms.qpos(frames))
+        terms = run.terms
+        run.terms.shading = fit_shading(
+            terms.body, terms.camera, terms.images[s.blur_px], run.keys, run.ms.qpos(run.keys),
+            terms.samples, [terms.cache.occluders(i) for i in range(len(LINK_NAMES))], s.min_cos)
     for p in range(s.passes):
         for level in range(4):
             run.terms.cache.update(run.ms.qpos(frames))

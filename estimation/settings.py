@@ -91,6 +91,11 @@ class EstimateSettings:
             the optical axis.
         search_step_deg: the grid step of the search (deg; 0.35 times for the root).
         search_smooth: weight of the path's smoothness in the search (per 10 deg).
+        shading: compare the samples' albedo instead of their brightness: their
+            brightness divided by the scene's shading of their normals, fitted at the
+            keyframes (:mod:`estimation.shading`); used only where the fit explains
+            most of the brightness change between keyframes (with exact keyframes,
+            not with noisy ones).
         subtree: fit a link from its whole subtree's surface (the links it carries, at
             their current relative pose) instead of its own (the root: from the trunk
             either way).
@@ -163,6 +168,7 @@ class EstimateSettings:
     search_step_deg: float = 5.0
     search_smooth: float = 0.1
     subtree: bool = False
+    shading: bool = True
     joint_children: bool = False
     free_keys: bool = False
     key_sigma_deg: float = 3.0

@@ -25,6 +25,7 @@ from scipy.spatial.transform import Rotation
 from bodymodel.body import Body, get_body
 from bodymodel.builder import build_spec
 from bodymodel.camera import Camera, default_camera
+from bodymodel.errors import InputError
 from bodymodel.fileio import save_npz
 from bodymodel.motion import Motion
 from bodymodel.motion_files import body_arrays
@@ -65,12 +66,26 @@ def wall_texture(seed: int = 7, w: int = 256) -> np.ndarray:
     return (rgb * 255).astype(np.uint8)
 
 
-def textured_model(body: Body, camera: Camera) -> mujoco.MjModel:
+LIGHTINGS: tuple[str, ...] = ("lit", "flat")
+"""How :func:`textured_model` lights the scene: ``"lit"``, the body model's lights
+(a key and a fill light and the headlight, so a surface's shading changes as it
+turns), or ``"flat"``, ambient light only (a surface looks the same at any angle)."""
+
+
+def textured_model(body: Body, camera: Camera, lighting: str = "lit") -> mujoco.MjModel:
     """The body's model with textured links, a background wall, no cast shadows and
-    the renderer's camera (see :func:`bodymodel.render.add_camera`)."""
+    the renderer's camera (see :func:`bodymodel.render.add_camera`), lit as
+    ``lighting`` (one of :data:`LIGHTINGS`) says."""
+    if lighting not in LIGHTINGS:
+        raise InputError(f"lighting must be one of {', '.join(LIGHTINGS)}, got {lighting!r}")
     spec = build_spec(body.params)
     for light in spec.lights:
         light.castshadow = False
+        if lighting == "flat":
+            light.diffuse = light.specular = light.ambient = [0.0, 0.0, 0.0]
+    if lighting == "flat":
+        spec.visual.headlight.ambient = [0.9, 0.9, 0.9]
+        spec.visual.headlight.diffuse = spec.visual.headlight.specular = [0.0, 0.0, 0.0]
     for name in LINK_NAMES:
         tex = link_texture(name)
         t = spec.add_texture(name=f"tex_{name}", type=mujoco.mjtTexture.mjTEXTURE_CUBE,
@@ -238,6 +253,7 @@ def synthesise(
     height: int = 240,
     camera: Camera | None = None,
     seed: int = 0,
+    lighting: str = "lit",
     progress: bool = False,
 ) -> SynthResult:
     """Render a test video of a motion and write its camera, keyframes and truth.
@@ -253,6 +269,7 @@ def synthesise(
         camera: the camera; default :func:`framing_camera` (three-quarter view from the
             front left, as close as the motion allows).
         seed: seed of the keyframe noise.
+        lighting: one of :data:`LIGHTINGS` (``"flat"``: ambient light only).
         progress: show a progress bar.
     """
     from tqdm import tqdm
@@ -260,7 +277,7 @@ def synthesise(
     out = Path(out_dir)
     body = get_body(motion.body)
     cam = camera or framing_camera(motion, width, height)
-    model = textured_model(body, cam)
+    model = textured_model(body, cam, lighting)
     frames_iter = range(motion.n_frames)
     depth = np.empty((motion.n_frames, cam.height, cam.width), np.float32)
     mask = np.empty((motion.n_frames, cam.height, cam.width), np.int16)

@@ -14,7 +14,9 @@
 - ``samples``: the surface samples of each link (:func:`estimation.occlusion.surface_samples`);
 - ``cache``: the depth and masks of the current estimate
   (:class:`~estimation.occlusion.DepthCache`, re-rendered only where a pose moved by
-  more than ``move_px`` pixels).
+  more than ``move_px`` pixels);
+- ``shading``: the scene's shading (:mod:`estimation.shading`) when the run fitted it,
+  else None.
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ from bodymodel.render import BodyRenderer
 from estimation.landmark_term import LandmarkTargets
 from estimation.occlusion import DepthCache, sample_pixels, surface_samples
 from estimation.settings import EstimateSettings
+from estimation.shading import Shading
 
 
 class VideoTerms:
@@ -77,6 +80,8 @@ class VideoTerms:
                 self.dist[i] = 0.0  # no silhouette found: the term says nothing
         self.samples = surface_samples(body)
         self.cache = DepthCache(renderer, body, settings.move_px)
+        # the scene's shading, fitted at the keyframes by each run (settings.shading)
+        self.shading: Shading | None = None
         self.rng_seed = settings.seed
 
     def silhouette_distance(self, uv: np.ndarray) -> np.ndarray:

@@ -218,13 +218,17 @@ def test_self_check_blends_each_link_between_spline_and_refinement(tiny: dict) -
 
 
 def test_held_hinges_keep_their_spline(tiny: dict) -> None:
-    from bodymodel.ranges import joint_range_deg
     from bodymodel.skeleton import HINGE_NAMES
+    from estimation.link_problem import held_dof
 
-    span = {h: float(np.ptp(joint_range_deg(h))) for h in HINGE_NAMES}
-    held = [i for i, h in enumerate(HINGE_NAMES) if span[h] <= 80.0]
-    assert {HINGE_NAMES[i] for i in held} >= {"knee_l_x", "knee_l_z", "elbow_r_x", "hip_l_x"}
-    free = [i for i, h in enumerate(HINGE_NAMES) if span[h] > 80.0]
+    held = [i for i in range(len(HINGE_NAMES)) if held_dof(6 + i, 80.0)]
+    # the knees' and elbows' sideways tilts, the knees' twists, the hips' abduction and
+    # the torso's sideways bend: 9 hinges of at most 80 degrees of range
+    assert {HINGE_NAMES[i] for i in held} == {
+        "knee_l_x", "knee_l_z", "knee_r_x", "knee_r_z", "elbow_l_x", "elbow_r_x",
+        "hip_l_x", "hip_r_x", "torso_x"}  # fmt: skip
+    assert not any(held_dof(d, 1e9) for d in range(6))  # the root is never held
+    free = [i for i in range(len(HINGE_NAMES)) if i not in held]
 
     def moved(res, cols: list[int]) -> float:
         c = np.array(cols) + 7

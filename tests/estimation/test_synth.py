@@ -7,6 +7,7 @@ import os
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
@@ -14,13 +15,32 @@ from bodymodel.camera import Camera
 from bodymodel.motion_files import load_motion_npz
 from bodymodel.poses import load_poses
 from estimation.synth import (
+    LIGHTINGS,
     keyframe_numbers,
     link_texture,
     noisy_keyframes,
     synthesise,
     synthetic_walk,
+    textured_model,
 )
 from estimation.video import VideoReader
+
+
+def test_flat_lighting_is_ambient_only() -> None:
+    from bodymodel.body import get_body
+    from bodymodel.camera import default_camera
+    from bodymodel.errors import InputError
+
+    body, cam = get_body(), default_camera(np.zeros(3))
+    lit, flat = (textured_model(body, cam, name) for name in LIGHTINGS)
+    assert lit.light_diffuse.max() > 0.3 and lit.vis.headlight.diffuse.max() > 0.3
+    # flat: no light depends on a surface's normal, the headlight's ambient does the rest
+    for arr in (flat.light_diffuse, flat.light_specular, flat.light_ambient,
+                flat.vis.headlight.diffuse, flat.vis.headlight.specular):  # fmt: skip
+        assert np.all(arr == 0.0)
+    assert np.allclose(flat.vis.headlight.ambient, 0.9)
+    with pytest.raises(InputError, match="lighting must be one of"):
+        textured_model(body, cam, "dim")
 
 
 def test_texture_is_not_rotationally_symmetric() -> None:

@@ -1,0 +1,192 @@
+"""The scene's shading of the body, fitted at the keyframes, so that luminance compares albedo.
+
+The luminance term compares a surface sample's brightness in each frame with its
+brightness at the keyframes (brightness constancy, METHOD.md). A link that turns under a
+light breaks that: its brightness changes although it is the same surface. On the run's
+swinging upper arms this change is as large as that of a 40-degree error of the arm's
+flexion (``benchmarks/objective_at_truth.py``; issue 9, stop 19), so the luminance there
+says little about the pose; rendered with ambient light only, the same arms' objective
+is sharp.
+
+For a matte surface under distant light, a sample's brightness is its albedo times the
+irradiance ``S(n)`` of its world normal ``n``, a smooth function that second-order
+spherical harmonics represent to within a few percent (Ramamoorthi and Hanrahan, "An
+efficient representation for irradiance environment maps", 2001): nine coefficients
+``c``, ``S(n) = c . Y(n)``. A sample seen at two keyframes with normals ``n1``, ``n2``
+and brightness ``I1``, ``I2`` gives ``I1 S(n2) - I2 S(n1) = 0``, linear and homogeneous
+in ``c``. Summed over patches of a link's surface (8 sectors round its axis and its ends)
+for every pair of keyframes, the samples seen in both, these rows give ``c`` as the
+system's least squares solution (two rounds, the second without the rows beyond three
+robust standard deviations, which an occluding edge gives). The patches matter: a
+keyframe pose a few degrees off moves a sample over the link's texture, an error far
+larger than the shading's per sample but one that averages out over a patch under the constraint that ``S`` averages 1 over the samples seen (without it,
+the trivial least solution is an ``S`` near 0 wherever the samples' normals lie). The luminance term then
+compares ``I / S(n)`` (:meth:`Shading.albedo`), the sample's albedo up to one scale.
+
+The fit needs keyframe poses that put each sample where the image shows it. With 3
+degrees of keyframe noise (the root's rotation moves a hand by several pixels) it
+explains little of the brightness change and is not used (:data:`MIN_EXPLAINED`): the
+luminance then compares brightness, as without this module.
+
+What it cannot model it leaves as it was: specular highlights, cast shadows, lights that
+move. ``S`` is floored at ``_FLOOR`` of its mean, so that a normal the keyframes never
+showed cannot blow a sample's albedo up.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from itertools import combinations
+
+import numpy as np
+
+from bodymodel.body import Body
+from bodymodel.camera import Camera
+from estimation.occlusion import (
+    Occluders,
+    SurfaceSamples,
+    link_world_poses,
+    sample_pixels,
+    visibility,
+)
+
+_FLOOR = 0.2
+"""The least irradiance, as a share of the mean over the samples the keyframes saw."""
+MIN_EXPLAINED = 0.8
+"""The least share of the residual a fit must explain to be used. With exact keyframes
+the fit explains 0.96 (the run) and 0.97 (the walk) of it and matches the renderer's
+lights (correlation 0.97 and 0.89 over the normals that face the camera); with 3 degrees
+of keyframe noise it explains 0.30 and 0.26 and matches them poorly (0.67, 0.09): the
+noisy poses put samples on other parts of the texture, or off the link. Chosen between
+the two on those clips (issue 9, stop 19)."""
+_MIN_ROWS = 50
+"""Fewer patch pairs than this: no fit (the luminance stays as it is)."""
+_PATCHES = 10
+"""Patches per link: 8 sectors round its long (z) axis and its two ends."""
+_MIN_PATCH = 5
+"""The fewest samples seen at both keyframes for a patch to count."""
+
+
+def _patch(normals: np.ndarray) -> np.ndarray:
+    """(N,) the patch (0 .. _PATCHES - 1) of (N, 3) link-frame normals."""
+    sector = np.floor((np.arctan2(normals[:, 1], normals[:, 0]) + np.pi) / (np.pi / 4)).astype(int)
+    out = np.minimum(sector, 7)
+    out[normals[:, 2] > 0.7] = 8
+    out[normals[:, 2] < -0.7] = 9
+    return out
+
+
+def sh_basis(normals: np.ndarray) -> np.ndarray:
+    """(..., 9) real spherical harmonics up to order 2 (unnormalised) of (..., 3) unit normals."""
+    x, y, z = normals[..., 0], normals[..., 1], normals[..., 2]
+    return np.stack([np.ones_like(x), x, y, z, x * y, x * z, y * z, x * x - y * y,
+                     3.0 * z * z - 1.0], axis=-1)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Shading:
+    """The irradiance of the scene as a function of the world normal.
+
+    Attributes:
+        coef: (9,) coefficients of :func:`sh_basis`, scaled so that the irradiance
+            averages 1 over the samples the keyframes saw.
+        floor: the least irradiance returned (dimensionless).
+        rows: the sample pairs the fit used.
+        spread: the irradiance's standard deviation over those samples (0: no shading).
+        explained: the share of the rows' residual under no shading (``S = 1``) that
+            the fit explains (1: all of it).
+    """
+
+    coef: np.ndarray
+    floor: float
+    rows: int
+    spread: float
+    explained: float
+
+    def irradiance(self, normals: np.ndarray) -> np.ndarray:
+        """(...,) the irradiance (mean 1) at (..., 3) world unit normals, floored."""
+        return np.maximum(sh_basis(normals) @ self.coef, self.floor)
+
+    def albedo(self, values: np.ndarray, normals: np.ndarray) -> np.ndarray:
+        """(...,) brightness ``values`` divided by the irradiance of their (..., 3) normals."""
+        return values / self.irradiance(normals)
+
+
+def fit_shading(body: Body, camera: Camera, images: np.ndarray, keys: np.ndarray,
+                key_qpos: np.ndarray, samples: list[SurfaceSamples], occluders: list[Occluders],
+                min_cos: float = 0.35, min_explained: float = MIN_EXPLAINED
+                ) -> Shading | None:  # fmt: skip
+    """The scene's shading from the keyframes' images at the keyframes' poses.
+
+    Args:
+        body: the body.
+        camera: the camera.
+        images: (F, H, W) the video's (blurred) luminance.
+        keys: (K,) keyframe numbers.
+        key_qpos: (K, 37) their poses.
+        samples: the links' surface samples (:func:`~estimation.occlusion.surface_samples`).
+        occluders: per link, what hides its samples in every frame
+            (:meth:`~estimation.occlusion.DepthCache.occluders`, rendered at the
+            keyframes' poses at least at the keyframes).
+        min_cos: drop samples seen at a grazing angle (as the luminance term does).
+        min_explained: the least share of the residual under no shading that the fit
+            must explain (:data:`MIN_EXPLAINED`).
+
+    Returns:
+        The fitted :class:`Shading`, or None with fewer than two keyframes, fewer than
+        ``_MIN_ROWS`` patch pairs, or a fit that explains less than ``min_explained``.
+    """
+    keys = np.asarray(keys)
+    if len(keys) < 2:
+        return None
+    rot, pos = link_world_poses(body, np.asarray(key_qpos))  # (K, 11, 3, 3), (K, 11, 3)
+
+    vals, nrms, seen, group = [], [], [], []
+    for smp, occ in zip(samples, occluders, strict=True):
+        r, p = rot[:, smp.link], pos[:, smp.link]
+        wp = np.einsum("kij,nj->kni", r, smp.points) + p[:, None]
+        wn = np.einsum("kij,nj->kni", r, smp.normals)
+
+        def at_keys(fi: np.ndarray, vi: np.ndarray, ui: np.ndarray, occ=occ) -> np.ndarray:
+            return occ(keys[fi], vi, ui) if callable(occ) else occ[keys[fi], vi, ui]
+
+        vis = visibility(camera, wp, wn, at_keys if occ is not None else None, min_cos=min_cos)
+        uv = np.nan_to_num(camera.project(wp)[0], nan=-1e3)
+        vals.append(sample_pixels(images[keys], uv))
+        nrms.append(wn)
+        seen.append(vis)
+        group.append(smp.link * _PATCHES + _patch(smp.normals))
+    val, nrm, vis = (np.concatenate(a, axis=1) for a in (vals, nrms, seen))  # (K, N[, 3])
+    patch = np.concatenate(group)
+    basis = sh_basis(nrm)  # (K, N, 9)
+    blocks = []
+    n_groups = len(samples) * _PATCHES
+    for a, b in combinations(range(len(keys)), 2):
+        both = vis[a] & vis[b]
+        if not both.any():
+            continue
+        rows = val[a, both, None] * basis[b, both] - val[b, both, None] * basis[a, both]
+        # summed over each patch: a keyframe pose a few degrees off moves a sample over
+        # the texture, and that error, unlike the shading, averages out over a patch
+        summed = np.zeros((n_groups, rows.shape[1]))
+        np.add.at(summed, patch[both], rows)
+        count = np.bincount(patch[both], minlength=n_groups)
+        blocks.append(summed[count >= _MIN_PATCH] / count[count >= _MIN_PATCH, None])
+    if not blocks or sum(len(x) for x in blocks) < _MIN_ROWS:
+        return None
+    m = np.concatenate(blocks)
+    g = basis[vis].mean(axis=0)  # the irradiance's mean over the samples seen: g . c
+    keep = np.ones(len(m), bool)
+    for _ in range(2):
+        # least ||M c||^2 with g . c = 1: c is (M'M)^-1 g, scaled
+        mtm = m[keep].T @ m[keep]
+        coef = np.linalg.solve(mtm + 1e-9 * np.trace(mtm) * np.eye(len(g)), g)
+        coef /= g @ coef
+        r = np.abs(m @ coef)
+        keep = r <= 3.0 * 1.4826 * np.median(r[keep]) + 1e-12
+    # what the fit explains of the rows' residual under no shading at all (S = 1)
+    const = np.eye(len(g))[0] / g[0]
+    explained = 1.0 - float(np.sum((m[keep] @ coef) ** 2) / max(np.sum((m[keep] @ const) ** 2), 1e-30))
+    if explained < min_explained:
+        return None
+    return Shading(coef, _FLOOR, int(keep.sum()), float(np.std(basis[vis] @ coef)), explained)
