@@ -100,7 +100,7 @@ from estimation.settings import (
     EstimateSettings,
     LinkReport,
 )
-from estimation.shading import fit_shading
+from estimation.shading import MIN_EXPLAINED, Shading, fit_shading
 from estimation.splines import MotionSpline
 from estimation.video_terms import VideoTerms
 
@@ -135,6 +135,7 @@ class _Run:
     held_qpos: np.ndarray
     seconds: float = 0.0
     key_weights: np.ndarray | None = None
+    shading: Shading | None = None  # the shading fitted at its keyframes, used or not
 
 
 def _new_run(terms: VideoTerms, renderer: BodyRenderer, s: EstimateSettings, keys: np.ndarray,
@@ -173,11 +174,15 @@ def _refine(run: _Run, s: EstimateSettings, fps: float, reports: list[LinkReport
     frames = np.arange(round(float(run.ms.spline.knots[-1])) + 1)
     kept = s.spline_links
     if s.shading:  # from the keyframes' images at their poses (exact in the spline)
-        run.terms.cache.update(run.ms.qpos(frames))
-        terms = run.terms
-        run.terms.shading = fit_shading(
-            terms.body, terms.camera, terms.images[s.blur_px], run.keys, run.ms.qpos(run.keys),
-            terms.samples, [terms.cache.occluders(i) for i in range(len(LINK_NAMES))], s.min_cos)
+        t = run.terms
+        t.cache.update(run.ms.qpos(frames))
+        run.shading = fit_shading(t.body, t.camera, t.images[s.blur_px], run.keys,
+                                  run.ms.qpos(run.keys), t.samples,
+                                  [t.cache.occluders(i) for i in range(len(LINK_NAMES))],
+                                  s.min_cos)  # fmt: skip
+        t.shading = run.shading if run.shading is not None and run.shading.usable else None
+        if progress:
+            print(shading_line(run.shading), file=sys.stderr)
     for p in range(s.passes):
         for level in range(4):
             run.terms.cache.update(run.ms.qpos(frames))
@@ -369,4 +374,16 @@ def estimate_motion(
             print(f"self-check ({what}): of the {len(moved)} {unit} the refinement moved, the "
                   f"spline kept for {len(kept)}: {', '.join(kept) or 'none'}", file=sys.stderr)  # fmt: skip
     return EstimateResult(ms.qpos(all_frames), spline_qpos, reports, time.perf_counter() - start,
-                          renders, user_s, check, main.ms.qpos(all_frames), main.seconds)  # fmt: skip
+                          renders, user_s, check, main.ms.qpos(all_frames), main.seconds,
+                          None if main.shading is None else main.shading.to_json())  # fmt: skip
+
+
+def shading_line(sh: Shading | None) -> str:
+    """The terminal's line on the shading fit (:mod:`estimation.shading`)."""
+    if sh is None:
+        return "shading: too few samples seen at two keyframes to fit; brightness compared"
+    share = f"explains {sh.explained:.0%} of the brightness change between keyframes"
+    if sh.usable:
+        return f"shading: {share}, so albedo is compared (spread {sh.spread:.2f})"
+    return (f"shading: {share} (under {MIN_EXPLAINED:.0%}: noisy keyframe poses or lights "
+            "it cannot model), so brightness is compared")

@@ -261,6 +261,9 @@ class EstimateResult:
         refined_qpos: (F, 37) the refinement taken whole, before the self-check's
             per-link blends (``qpos`` itself without the self-check).
         refine_seconds: the time of the refinement alone, without the self-check (s).
+        shading: the shading fitted at the keyframes
+            (:meth:`estimation.shading.Shading.to_json`: whether it was used, the share
+            of the brightness change it explains ...), None when none was fitted.
     """
 
     qpos: np.ndarray
@@ -272,6 +275,7 @@ class EstimateResult:
     self_check: SelfCheck | None = None
     refined_qpos: np.ndarray | None = None
     refine_seconds: float = 0.0
+    shading: dict | None = None
 
     def report(self) -> dict:
         """JSON-ready report: per level and link, cost before and after, evaluations, seconds."""
@@ -288,4 +292,5 @@ class EstimateResult:
             "renders": self.renders,
             "levels": levels,
             "self_check": None if self.self_check is None else self.self_check.to_json(),
+            "shading": self.shading,
         }

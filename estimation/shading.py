@@ -103,6 +103,17 @@ class Shading:
     spread: float
     explained: float
 
+    @property
+    def usable(self) -> bool:
+        """Whether the fit explains enough of the brightness change to be used
+        (:data:`MIN_EXPLAINED`)."""
+        return self.explained >= MIN_EXPLAINED
+
+    def to_json(self) -> dict:
+        """JSON-ready: whether it is used, what it explains, its spread and coefficients."""
+        return {"used": self.usable, "explained": self.explained, "spread": self.spread,
+                "rows": self.rows, "coef": [float(c) for c in self.coef]}  # fmt: skip
+
     def irradiance(self, normals: np.ndarray) -> np.ndarray:
         """(...,) the irradiance (mean 1) at (..., 3) world unit normals, floored."""
         return np.maximum(sh_basis(normals) @ self.coef, self.floor)
@@ -114,8 +125,7 @@ class Shading:
 
 def fit_shading(body: Body, camera: Camera, images: np.ndarray, keys: np.ndarray,
                 key_qpos: np.ndarray, samples: list[SurfaceSamples], occluders: list[Occluders],
-                min_cos: float = 0.35, min_explained: float = MIN_EXPLAINED
-                ) -> Shading | None:  # fmt: skip
+                min_cos: float = 0.35) -> Shading | None:  # fmt: skip
     """The scene's shading from the keyframes' images at the keyframes' poses.
 
     Args:
@@ -129,12 +139,10 @@ def fit_shading(body: Body, camera: Camera, images: np.ndarray, keys: np.ndarray
             (:meth:`~estimation.occlusion.DepthCache.occluders`, rendered at the
             keyframes' poses at least at the keyframes).
         min_cos: drop samples seen at a grazing angle (as the luminance term does).
-        min_explained: the least share of the residual under no shading that the fit
-            must explain (:data:`MIN_EXPLAINED`).
 
     Returns:
-        The fitted :class:`Shading`, or None with fewer than two keyframes, fewer than
-        ``_MIN_ROWS`` patch pairs, or a fit that explains less than ``min_explained``.
+        The fitted :class:`Shading` (whether to use it: :attr:`Shading.usable`), or None
+        with fewer than two keyframes or fewer than ``_MIN_ROWS`` patch pairs.
     """
     keys = np.asarray(keys)
     if len(keys) < 2:
@@ -187,6 +195,4 @@ def fit_shading(body: Body, camera: Camera, images: np.ndarray, keys: np.ndarray
     # what the fit explains of the rows' residual under no shading at all (S = 1)
     const = np.eye(len(g))[0] / g[0]
     explained = 1.0 - float(np.sum((m[keep] @ coef) ** 2) / max(np.sum((m[keep] @ const) ** 2), 1e-30))
-    if explained < min_explained:
-        return None
     return Shading(coef, _FLOOR, int(keep.sum()), float(np.std(basis[vis] @ coef)), explained)

@@ -249,3 +249,16 @@ def test_landmark_variants_replace_their_settings() -> None:
     w = s.for_input(True)
     assert (w.spline_links, w.held_range_deg, w.cover) == (("head",), 10.0, 0.5)
     assert (w.landmark_spline_links, w.alpha, w.trust_per) == (("head",), s.alpha, s.trust_per)
+
+
+def test_the_report_says_whether_the_shading_was_used(tiny: dict) -> None:
+    from estimation.shading import MIN_EXPLAINED
+
+    on = _run(tiny, method="patent", self_check=False)
+    sh = on.report()["shading"]
+    assert sh is not None and 0.0 <= sh["explained"] <= 1.0 and len(sh["coef"]) == 9
+    assert sh["used"] == (sh["explained"] >= MIN_EXPLAINED)
+    off = _run(tiny, method="patent", self_check=False, shading=False)
+    assert off.report()["shading"] is None
+    if not sh["used"]:  # an unused fit leaves the estimate exactly as without one
+        assert np.array_equal(on.qpos, off.qpos)
