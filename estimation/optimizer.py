@@ -21,7 +21,9 @@ refinement was worse than the spline (the torso's bend and the head's turn chang
 Per link the objective is a sum of squared residuals (see :mod:`estimation.costs`):
 
 - luminance (``beta``): per-sample intensity differences (``pixel``, against the
-  bracketing keyframes by default) or differences of region means (``region``),
+  bracketing keyframes by default; of albedo, the intensity over the scene's shading
+  fitted at the keyframes, where that fit explains the change between them:
+  :mod:`estimation.shading`) or differences of region means (``region``),
   weighted by each link's visible fraction, normalised by their value at the start,
   through a robust (pseudo-Huber) loss at ``luminance_robust`` robust standard
   deviations of the start's residuals;
