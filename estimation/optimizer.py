@@ -21,9 +21,9 @@ refinement was worse than the spline (the torso's bend and the head's turn chang
 Per link the objective is a sum of squared residuals (see :mod:`estimation.costs`):
 
 - luminance (``beta``): per-sample intensity differences (``pixel``, against the
-  bracketing keyframes by default; of albedo, the intensity over the scene's shading
-  fitted at the keyframes, where that fit explains the change between them:
-  :mod:`estimation.shading`) or differences of region means (``region``),
+  bracketing keyframes by default; with ``shading``, of albedo, the intensity over the
+  scene's shading fitted at the keyframes, where that fit predicts the change between
+  them: :mod:`estimation.shading`) or differences of region means (``region``),
   weighted by each link's visible fraction, normalised by their value at the start,
   through a robust (pseudo-Huber) loss at ``luminance_robust`` robust standard
   deviations of the start's residuals;
@@ -384,8 +384,9 @@ def shading_line(sh: Shading | None) -> str:
     """The terminal's line on the shading fit (:mod:`estimation.shading`)."""
     if sh is None:
         return "shading: too few samples seen at two keyframes to fit; brightness compared"
-    share = f"explains {sh.explained:.0%} of the brightness change between keyframes"
+    share = (f"a fit on half of the links explains {sh.explained:.0%} of the other half's "
+             "brightness change between keyframes")
     if sh.usable:
         return f"shading: {share}, so albedo is compared (spread {sh.spread:.2f})"
-    return (f"shading: {share} (under {MIN_EXPLAINED:.0%}: noisy keyframe poses or lights "
-            "it cannot model), so brightness is compared")
+    return (f"shading: {share} (under {MIN_EXPLAINED:.0%}: noisy keyframe poses, too few "
+            "links moving, or lights it cannot model), so brightness is compared")

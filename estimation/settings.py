@@ -93,9 +93,11 @@ class EstimateSettings:
         search_smooth: weight of the path's smoothness in the search (per 10 deg).
         shading: compare the samples' albedo instead of their brightness: their
             brightness divided by the scene's shading of their normals, fitted at the
-            keyframes (:mod:`estimation.shading`); used only where the fit explains
-            most of the brightness change between keyframes (with exact keyframes,
-            not with noisy ones).
+            keyframes (:mod:`estimation.shading`); used only where a fit on half of
+            the links predicts the other half's brightness change between keyframes
+            (with exact keyframes, not with noisy ones). Off by default: with exact
+            keyframes it helped the walk, the run and the spin and hurt the jump
+            (README, "The scene's shading").
         subtree: fit a link from its whole subtree's surface (the links it carries, at
             their current relative pose) instead of its own (the root: from the trunk
             either way).
@@ -168,7 +170,7 @@ class EstimateSettings:
     search_step_deg: float = 5.0
     search_smooth: float = 0.1
     subtree: bool = False
-    shading: bool = True
+    shading: bool = False
     joint_children: bool = False
     free_keys: bool = False
     key_sigma_deg: float = 3.0

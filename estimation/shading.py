@@ -3,34 +3,42 @@
 The luminance term compares a surface sample's brightness in each frame with its
 brightness at the keyframes (brightness constancy, METHOD.md). A link that turns under a
 light breaks that: its brightness changes although it is the same surface. On the run's
-swinging upper arms this change is as large as that of a 40-degree error of the arm's
-flexion (``benchmarks/objective_at_truth.py``; issue 9, stop 19), so the luminance there
+swinging upper arms that change is as large as a 40-degree error of the arm's flexion
+makes (``benchmarks/objective_profile.py``; issue 9, stop 19), so the luminance there
 says little about the pose; rendered with ambient light only, the same arms' objective
 is sharp.
 
 For a matte surface under distant light, a sample's brightness is its albedo times the
-irradiance ``S(n)`` of its world normal ``n``, a smooth function that second-order
-spherical harmonics represent to within a few percent (Ramamoorthi and Hanrahan, "An
-efficient representation for irradiance environment maps", 2001): nine coefficients
-``c``, ``S(n) = c . Y(n)``. A sample seen at two keyframes with normals ``n1``, ``n2``
+irradiance ``S(n)`` of its world normal ``n``, a smooth function that low-order
+spherical harmonics represent well (Ramamoorthi and Hanrahan, "An efficient
+representation for irradiance environment maps", 2001). Here the first order: four
+coefficients ``c``, ``S(n) = c . (1, n)``; the second order's nine fitted the punch's
+and the cartwheel's few informative rows whatever the light (cross-validated -48; a
+spread of 2.4). A sample seen at two keyframes with normals ``n1``, ``n2``
 and brightness ``I1``, ``I2`` gives ``I1 S(n2) - I2 S(n1) = 0``, linear and homogeneous
-in ``c``. Summed over patches of a link's surface (8 sectors round its axis and its ends)
-for every pair of keyframes, the samples seen in both, these rows give ``c`` as the
-system's least squares solution (two rounds, the second without the rows beyond three
-robust standard deviations, which an occluding edge gives). The patches matter: a
-keyframe pose a few degrees off moves a sample over the link's texture, an error far
-larger than the shading's per sample but one that averages out over a patch under the constraint that ``S`` averages 1 over the samples seen (without it,
-the trivial least solution is an ``S`` near 0 wherever the samples' normals lie). The luminance term then
-compares ``I / S(n)`` (:meth:`Shading.albedo`), the sample's albedo up to one scale.
+in ``c``.
 
-The fit needs keyframe poses that put each sample where the image shows it. With 3
-degrees of keyframe noise (the root's rotation moves a hand by several pixels) it
-explains little of the brightness change and is not used (:data:`MIN_EXPLAINED`): the
-luminance then compares brightness, as without this module.
+- The rows are summed over patches of each link's surface (8 sectors round its axis and
+  its two ends), for every pair of keyframes, over the samples seen in both: a keyframe
+  pose a few degrees off moves a sample over the link's texture, an error far larger
+  than the shading's per sample but one that averages out over a patch.
+- ``c`` is their least squares solution under the constraint that ``S`` averages 1 over
+  the samples seen (without it, the least solution is an ``S`` near 0 wherever the
+  samples' normals lie), in two rounds, the second without the rows beyond three robust
+  standard deviations (an occluding edge gives them).
+- Whether to use it: a fit on half of the links (those of even index, then odd: each
+  half has trunk, arm and leg links) must explain at least :data:`MIN_EXPLAINED` of the
+  other half's brightness change (in-sample, a few moving links' rows are explained
+  whatever the light: the punch, where only the arms move, 1.00 in-sample with nine
+  coefficients), and the irradiance must vary no more than :data:`MAX_SPREAD`.
 
+The luminance term then compares ``I / S(n)`` (:meth:`Shading.albedo`), the sample's
+albedo up to one scale. The fit needs keyframe poses that put each sample where the
+image shows it: with 3 degrees of keyframe noise (the root's rotation moves a hand by
+several pixels) it explains little, and brightness is compared as without this module.
 What it cannot model it leaves as it was: specular highlights, cast shadows, lights that
-move. ``S`` is floored at ``_FLOOR`` of its mean, so that a normal the keyframes never
-showed cannot blow a sample's albedo up.
+move or fall off across the scene (a spotlight's cone). ``S`` is floored at ``_FLOOR``
+of its mean, so that a normal the keyframes never showed cannot blow an albedo up.
 """
 
 from __future__ import annotations
@@ -52,19 +60,39 @@ from estimation.occlusion import (
 
 _FLOOR = 0.2
 """The least irradiance, as a share of the mean over the samples the keyframes saw."""
-MIN_EXPLAINED = 0.8
-"""The least share of the residual a fit must explain to be used. With exact keyframes
-the fit explains 0.96 (the run) and 0.97 (the walk) of it and matches the renderer's
-lights (correlation 0.97 and 0.89 over the normals that face the camera); with 3 degrees
-of keyframe noise it explains 0.30 and 0.26 and matches them poorly (0.67, 0.09): the
-noisy poses put samples on other parts of the texture, or off the link. Chosen between
-the two on those clips (issue 9, stop 19)."""
+MIN_EXPLAINED = 0.5
+"""The least share of the brightness change on half of the links that a fit on the other
+half must explain for the fit to be used (a priori: more than half). With exact
+keyframes every 10 frames: the walk 0.89, the run 0.91, the spin 0.80 (their fits match
+the renderer's lights: correlation 0.93-0.96 over the normals facing the camera), the
+punch -0.13 (only its arms move, and the other half of the links cannot say anything
+of them); the jump 0.99 and the cartwheel 0.65 pass with poor fits (correlation 0.36
+and 0.04), the cartwheel's stopped by :data:`MAX_SPREAD`. With 3 degrees of keyframe
+noise the fits explain little."""
+MAX_SPREAD = 0.5
+"""The largest standard deviation of the fitted irradiance (mean 1) over the samples seen
+for the fit to be used: the renderer's lights give 0.13-0.23 (the walk, the run, the
+spin); the cartwheel's fit gives 1.0, which no light does."""
 _MIN_ROWS = 50
 """Fewer patch pairs than this: no fit (the luminance stays as it is)."""
 _PATCHES = 10
 """Patches per link: 8 sectors round its long (z) axis and its two ends."""
 _MIN_PATCH = 5
 """The fewest samples seen at both keyframes for a patch to count."""
+
+
+def _solve(m: np.ndarray, g: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The least ``||M c||^2`` with ``g . c = 1`` (``c`` is ``(M'M)^-1 g``, scaled), in two
+    rounds, the second without the rows beyond three robust standard deviations; the
+    coefficients and the rows kept."""
+    keep = np.ones(len(m), bool)
+    for _ in range(2):
+        mtm = m[keep].T @ m[keep]
+        coef = np.linalg.solve(mtm + 1e-9 * np.trace(mtm) * np.eye(len(g)), g)
+        coef /= g @ coef
+        r = np.abs(m @ coef)
+        keep = r <= 3.0 * 1.4826 * np.median(r[keep]) + 1e-12
+    return coef, keep
 
 
 def _patch(normals: np.ndarray) -> np.ndarray:
@@ -77,10 +105,9 @@ def _patch(normals: np.ndarray) -> np.ndarray:
 
 
 def sh_basis(normals: np.ndarray) -> np.ndarray:
-    """(..., 9) real spherical harmonics up to order 2 (unnormalised) of (..., 3) unit normals."""
-    x, y, z = normals[..., 0], normals[..., 1], normals[..., 2]
-    return np.stack([np.ones_like(x), x, y, z, x * y, x * z, y * z, x * x - y * y,
-                     3.0 * z * z - 1.0], axis=-1)  # fmt: skip
+    """(..., 4) real spherical harmonics up to order 1 (unnormalised: 1, x, y, z) of
+    (..., 3) unit normals."""
+    return np.concatenate([np.ones_like(normals[..., :1]), normals], axis=-1)
 
 
 @dataclass(frozen=True)
@@ -88,13 +115,14 @@ class Shading:
     """The irradiance of the scene as a function of the world normal.
 
     Attributes:
-        coef: (9,) coefficients of :func:`sh_basis`, scaled so that the irradiance
+        coef: (4,) coefficients of :func:`sh_basis`, scaled so that the irradiance
             averages 1 over the samples the keyframes saw.
         floor: the least irradiance returned (dimensionless).
         rows: the sample pairs the fit used.
         spread: the irradiance's standard deviation over those samples (0: no shading).
         explained: the share of the rows' residual under no shading (``S = 1``) that
-            the fit explains (1: all of it).
+            the fit explains, cross-validated between two halves of the links (1: all
+            of it; below 0: worse than no shading).
     """
 
     coef: np.ndarray
@@ -105,9 +133,9 @@ class Shading:
 
     @property
     def usable(self) -> bool:
-        """Whether the fit explains enough of the brightness change to be used
-        (:data:`MIN_EXPLAINED`)."""
-        return self.explained >= MIN_EXPLAINED
+        """Whether the fit is used: it predicts enough of the brightness change
+        (:data:`MIN_EXPLAINED`) with a plausible spread (:data:`MAX_SPREAD`)."""
+        return self.explained >= MIN_EXPLAINED and self.spread <= MAX_SPREAD
 
     def to_json(self) -> dict:
         """JSON-ready: whether it is used, what it explains, its spread and coefficients."""
@@ -166,8 +194,8 @@ def fit_shading(body: Body, camera: Camera, images: np.ndarray, keys: np.ndarray
         group.append(smp.link * _PATCHES + _patch(smp.normals))
     val, nrm, vis = (np.concatenate(a, axis=1) for a in (vals, nrms, seen))  # (K, N[, 3])
     patch = np.concatenate(group)
-    basis = sh_basis(nrm)  # (K, N, 9)
-    blocks = []
+    basis = sh_basis(nrm)  # (K, N, 4)
+    blocks, owners = [], []
     n_groups = len(samples) * _PATCHES
     for a, b in combinations(range(len(keys)), 2):
         both = vis[a] & vis[b]
@@ -179,20 +207,27 @@ def fit_shading(body: Body, camera: Camera, images: np.ndarray, keys: np.ndarray
         summed = np.zeros((n_groups, rows.shape[1]))
         np.add.at(summed, patch[both], rows)
         count = np.bincount(patch[both], minlength=n_groups)
-        blocks.append(summed[count >= _MIN_PATCH] / count[count >= _MIN_PATCH, None])
+        full = count >= _MIN_PATCH
+        blocks.append(summed[full] / count[full, None])
+        owners.append(np.flatnonzero(full) // _PATCHES)
     if not blocks or sum(len(x) for x in blocks) < _MIN_ROWS:
         return None
-    m = np.concatenate(blocks)
+    m, link = np.concatenate(blocks), np.concatenate(owners)
     g = basis[vis].mean(axis=0)  # the irradiance's mean over the samples seen: g . c
-    keep = np.ones(len(m), bool)
-    for _ in range(2):
-        # least ||M c||^2 with g . c = 1: c is (M'M)^-1 g, scaled
-        mtm = m[keep].T @ m[keep]
-        coef = np.linalg.solve(mtm + 1e-9 * np.trace(mtm) * np.eye(len(g)), g)
-        coef /= g @ coef
-        r = np.abs(m @ coef)
-        keep = r <= 3.0 * 1.4826 * np.median(r[keep]) + 1e-12
-    # what the fit explains of the rows' residual under no shading at all (S = 1)
+    coef, keep = _solve(m, g)
+    # cross-validated: each half of the links (even and odd indices: each half has
+    # trunk, arm and leg links) scored with the fit of the other half, against no
+    # shading at all (S = 1); in-sample, nine coefficients explain a few links'
+    # rows whatever the light (a punch: only the arms move)
     const = np.eye(len(g))[0] / g[0]
-    explained = 1.0 - float(np.sum((m[keep] @ coef) ** 2) / max(np.sum((m[keep] @ const) ** 2), 1e-30))
+    half = link % 2 == 0
+    if half.sum() < _MIN_ROWS // 2 or (~half).sum() < _MIN_ROWS // 2:
+        return None
+    res, base = 0.0, 0.0
+    for test in (half, ~half):
+        c_other, _ = _solve(m[~test], g)
+        k = keep & test
+        res += float(np.sum((m[k] @ c_other) ** 2))
+        base += float(np.sum((m[k] @ const) ** 2))
+    explained = 1.0 - res / max(base, 1e-30)
     return Shading(coef, _FLOOR, int(keep.sum()), float(np.std(basis[vis] @ coef)), explained)

@@ -65,10 +65,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="skip the self-check (inner keyframes held out in two folds to measure "
                    "the estimate and choose per link between spline and refinement); without "
                    "it an estimate takes about a third of the time")  # fmt: skip
-    p.add_argument("--no-shading", action="store_true",
-                   help="compare brightness, not albedo (by default the scene's shading is "
-                   "fitted at the keyframes and divided out where it explains the brightness "
-                   "change)")  # fmt: skip
+    p.add_argument("--shading", action="store_true",
+                   help="compare albedo, not brightness: fit the scene's shading at the "
+                   "keyframes and divide it out where the fit predicts the brightness change "
+                   "(for exact keyframes; see the README)")  # fmt: skip
     p.add_argument("--free-keys", action="store_true",
                    help="let keyframe values move (for hand-set keyframes a few degrees off)")  # fmt: skip
     p.add_argument("--scale", type=float, default=1.0,
@@ -127,7 +127,7 @@ def run(args: argparse.Namespace) -> int:
                                 beta=args.beta, prior=args.prior, max_iter=args.iterations,
                                 passes=args.passes, free_keys=args.free_keys, seed=args.seed,
                                 self_check=not args.no_self_check,
-                                shading=not args.no_shading,
+                                shading=args.shading,
                                 landmark_weight=args.landmark_weight,
                                 landmark_direction_weight=args.direction_weight,
                                 cover=args.cover, luminance_robust=args.robust,

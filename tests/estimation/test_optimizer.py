@@ -252,13 +252,13 @@ def test_landmark_variants_replace_their_settings() -> None:
 
 
 def test_the_report_says_whether_the_shading_was_used(tiny: dict) -> None:
-    from estimation.shading import MIN_EXPLAINED
+    from estimation.shading import MAX_SPREAD, MIN_EXPLAINED
 
-    on = _run(tiny, method="patent", self_check=False)
+    on = _run(tiny, method="patent", self_check=False, shading=True)
     sh = on.report()["shading"]
-    assert sh is not None and 0.0 <= sh["explained"] <= 1.0 and len(sh["coef"]) == 9
-    assert sh["used"] == (sh["explained"] >= MIN_EXPLAINED)
-    off = _run(tiny, method="patent", self_check=False, shading=False)
+    assert sh is not None and sh["explained"] <= 1.0 and len(sh["coef"]) == 4
+    assert sh["used"] == (sh["explained"] >= MIN_EXPLAINED and sh["spread"] <= MAX_SPREAD)
+    off = _run(tiny, method="patent", self_check=False)  # off by default
     assert off.report()["shading"] is None
     if not sh["used"]:  # an unused fit leaves the estimate exactly as without one
         assert np.array_equal(on.qpos, off.qpos)

@@ -93,12 +93,14 @@ def test_flat_light_leaves_nothing_to_explain(tmp_path: Path) -> None:
 
 
 def test_albedo_divides_by_the_floored_irradiance() -> None:
-    coef = np.zeros(9)
-    coef[0], coef[3] = 1.0, 0.5  # S = 1 + 0.5 z
+    coef = np.array([1.0, 0.0, 0.0, 0.5])  # S = 1 + 0.5 z
     sh = Shading(coef, 0.2, 100, 0.3, 0.9)
     up, down, side = np.array([0, 0, 1.0]), np.array([0, 0, -1.0]), np.array([1.0, 0, 0])
     assert sh.irradiance(np.stack([up, down, side])) == pytest.approx([1.5, 0.5, 1.0])
     assert sh.albedo(np.array([0.75]), up[None]) == pytest.approx([0.5])
-    coef[3] = 2.0  # S = 1 + 2 z is negative facing down: floored
-    assert Shading(coef, 0.2, 100, 0.3, 0.9).irradiance(down[None]) == pytest.approx([0.2])
-    assert sh_basis(np.stack([up, side])).shape == (2, 9)
+    steep = Shading(np.array([1.0, 0.0, 0.0, 2.0]), 0.2, 100, 0.3, 0.9)  # negative facing down
+    assert steep.irradiance(down[None]) == pytest.approx([0.2])  # floored
+    assert sh_basis(np.stack([up, side])).shape == (2, 4)
+    # used only when it predicts and its spread is one a light can give
+    assert sh.usable and not Shading(coef, 0.2, 100, 0.3, 0.4).usable
+    assert not Shading(coef, 0.2, 100, 1.0, 0.9).usable
