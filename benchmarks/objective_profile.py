@@ -12,12 +12,12 @@ many frames would pick a shift other than 0 on their own.
 
     python benchmarks/objective_profile.py --motion run --links upper_arm_l,upper_arm_r,thigh_r
     python benchmarks/objective_profile.py --motion run --lighting flat
-    python benchmarks/objective_profile.py --motion run --settings '{"shading": false}'
+    python benchmarks/objective_profile.py --motion run --settings '{"shading": true}'
 
 ``--lighting flat`` renders the video with ambient light only (no surface changes
-brightness as it turns); the default renders it lit as every benchmark does, and the
-estimator's own shading fit (``estimation.shading``) is used when it passes its test,
-as in an estimate. Motions are those of ``benchmarks/estimation.py``.
+brightness as it turns); the default renders it lit as every benchmark does. With
+``"shading": true`` the estimator's shading fit (``estimation.shading``) is used when it
+passes its test, as in an estimate. Motions are those of ``benchmarks/estimation.py``.
 """
 
 from __future__ import annotations
