@@ -384,8 +384,9 @@ def shading_line(sh: Shading | None) -> str:
     """The terminal's line on the shading fit (:mod:`estimation.shading`)."""
     if sh is None:
         return "shading: too few samples seen at two keyframes to fit; brightness compared"
-    share = (f"a fit on half of the links explains {sh.explained:.0%} of the other half's "
-             "brightness change between keyframes")
+    # below 0 the fit predicts worse than no shading at all: none of it
+    share = (f"a fit on half of the links explains {max(sh.explained, 0.0):.0%} of the other "
+             "half's brightness change between keyframes")
     if sh.usable:
         return f"shading: {share}, so albedo is compared (spread {sh.spread:.2f})"
     return (f"shading: {share} (under {MIN_EXPLAINED:.0%}: noisy keyframe poses, too few "

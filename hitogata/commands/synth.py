@@ -16,6 +16,7 @@ PROCEDURAL_PREFIX = "procedural:"
 # the names, without importing the motion builders just to print --help
 PROCEDURAL_NAMES = ("spin", "cartwheel", "punch", "kick", "jump")
 VIEW_NAMES = ("three-quarter", "front", "side", "back", "high")
+LIGHTINGS = ("lit", "flat")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -66,6 +67,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="use only the first N frames (of the motion after --fps, --mirror, "
                    "--reverse and --speed, applied in that order)")  # fmt: skip
     p.add_argument("--seed", type=int, default=0, help="seed of the keyframe noise (default 0)")
+    p.add_argument("--lighting", choices=LIGHTINGS, default="lit",
+                   help="lit (default: key, fill and head lights, so a surface's shading "
+                   "changes as it turns) or flat (ambient light only)")  # fmt: skip
     p.add_argument("--force", action="store_true", help="overwrite an existing video in --out")
 
 
@@ -147,7 +151,8 @@ def run(args: argparse.Namespace) -> int:
         camera = framing_camera(motion, args.width, args.height, *view)
     out.mkdir(exist_ok=True)
     res = synthesise(motion, out, every=args.every, noise_deg=args.noise_deg, width=args.width,
-                     height=args.height, camera=camera, seed=args.seed, progress=sys.stderr.isatty())  # fmt: skip
+                     height=args.height, camera=camera, seed=args.seed, lighting=args.lighting,
+                     progress=sys.stderr.isatty())  # fmt: skip
     occluded = (res.visibility[:, 1:] < 0.3).mean() * 100
     print(f"wrote {res.video} ({motion.n_frames} frames, {motion.fps:g} fps), {res.camera.name}, "
           f"{res.keyframes.name} ({len(res.key_frames)} keyframes), {res.truth.name}; "

@@ -17,7 +17,7 @@ from bodymodel.fileio import load_npz
 from bodymodel.motion_files import save_motion
 from bodymodel.variants import mirror, retime, reverse
 from estimation.procedural import PROCEDURAL, spin
-from estimation.synth import VIEWS, synthetic_walk
+from estimation.synth import LIGHTINGS, VIEWS, synthetic_walk
 from hitogata.cli import main
 from hitogata.commands import synth as synth_command
 
@@ -91,6 +91,7 @@ def test_view_presets_and_overrides(view: str | None, azimuth: float | None, ele
 def test_names_in_the_help_match_the_registries(capsys: pytest.CaptureFixture[str]) -> None:
     assert synth_command.PROCEDURAL_NAMES == tuple(PROCEDURAL)
     assert synth_command.VIEW_NAMES == tuple(VIEWS)
+    assert synth_command.LIGHTINGS == LIGHTINGS
     with pytest.raises(SystemExit) as e:
         main(["synth", "--help"])
     assert e.value.code == 0
