@@ -95,6 +95,7 @@ from estimation.self_check import (  # noqa: E402
     vetoed,
 )
 from estimation.synth import (  # noqa: E402
+    LIGHTINGS,
     VIEWS,
     SynthResult,
     framing_camera,
@@ -237,14 +238,15 @@ def synthetic_case(spec: str, every: int, noise: float, seed: int,
 
 def run_case(spec: str, every: int, noise: float, methods: list[str], settings: dict,
              seed: int, landmarks_px: float | None = None,
-             size: tuple[int, int] = (320, 240)) -> dict:  # fmt: skip
-    """One row: synthesise (at ``size``), estimate with every method, score.
+             size: tuple[int, int] = (320, 240), lighting: str = "lit") -> dict:  # fmt: skip
+    """One row: synthesise (at ``size``, lit as ``lighting`` says), estimate with every
+    method, score.
 
     With ``landmarks_px`` the estimate also gets 2D landmarks made from the true joints
     with that much noise (:func:`~estimation.synth.synthetic_landmarks`): an ideal pose
     model, the landmark term's best case.
     """
-    c = synthetic_case(spec, every, noise, seed, size)
+    c = synthetic_case(spec, every, noise, seed, size, lighting)
     motion, body, cam, frames, fps, poses, res = (c.motion, c.body, c.camera, c.frames, c.fps,
                                                   c.poses, c.synth)  # fmt: skip
     row = {"motion": spec, "family": family(spec), "tuned": family(spec) in TUNED,
@@ -257,6 +259,8 @@ def run_case(spec: str, every: int, noise: float, methods: list[str], settings: 
         row["landmarks_px"] = landmarks_px
     if size != (320, 240):
         row["size"] = f"{size[0]}x{size[1]}"
+    if lighting != "lit":
+        row["lighting"] = lighting
     for method in methods:
         name = method
         free = method.endswith(FREE)
@@ -604,6 +608,8 @@ def main(argv: list[str] | None = None) -> int:
                     help="give the estimate 2D landmarks of the true joints with PX pixels "
                     "of noise (an ideal pose model)")  # fmt: skip
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--lighting", default="lit", choices=LIGHTINGS,
+                    help="how the synthetic videos are lit (estimation.synth.LIGHTINGS)")
     ap.add_argument("--size", default="320x240", help="WxH of the synthetic videos "
                     "(default 320x240; the settings' pixel figures stay as given)")  # fmt: skip
     args = ap.parse_args(argv)
@@ -649,7 +655,8 @@ def main(argv: list[str] | None = None) -> int:
     t0 = time.perf_counter()
     with ProcessPoolExecutor(max_workers=max(1, args.jobs)) as pool:
         futures = [pool.submit(run_case, spec, k, s, methods, candidates[ci], args.seed,
-                               args.landmarks, size) for ci, (spec, k, s) in jobs]  # fmt: skip
+                               args.landmarks, size, args.lighting)
+                   for ci, (spec, k, s) in jobs]  # fmt: skip
         for (ci, _), fut in zip(jobs, futures):
             row = fut.result()
             rows_by_candidate[ci].append(row)

@@ -66,10 +66,12 @@ def wall_texture(seed: int = 7, w: int = 256) -> np.ndarray:
     return (rgb * 255).astype(np.uint8)
 
 
-LIGHTINGS: tuple[str, ...] = ("lit", "flat")
+LIGHTINGS: tuple[str, ...] = ("lit", "flat", "directional")
 """How :func:`textured_model` lights the scene: ``"lit"``, the body model's lights
-(a key and a fill light and the headlight, so a surface's shading changes as it
-turns), or ``"flat"``, ambient light only (a surface looks the same at any angle)."""
+(a key and a fill spotlight and the headlight, so a surface's shading changes as it
+turns, and the spotlights' cones dim what leaves their axis), ``"flat"``, ambient light
+only (a surface looks the same at any angle), or ``"directional"``, the same lights made
+directional (distant: no cone, the same light everywhere)."""
 
 
 def textured_model(body: Body, camera: Camera, lighting: str = "lit") -> mujoco.MjModel:
@@ -83,6 +85,8 @@ def textured_model(body: Body, camera: Camera, lighting: str = "lit") -> mujoco.
         light.castshadow = False
         if lighting == "flat":
             light.diffuse = light.specular = light.ambient = [0.0, 0.0, 0.0]
+        elif lighting == "directional":
+            light.type = mujoco.mjtLightType.mjLIGHT_DIRECTIONAL
     if lighting == "flat":
         spec.visual.headlight.ambient = [0.9, 0.9, 0.9]
         spec.visual.headlight.diffuse = spec.visual.headlight.specular = [0.0, 0.0, 0.0]

@@ -16,7 +16,7 @@ PROCEDURAL_PREFIX = "procedural:"
 # the names, without importing the motion builders just to print --help
 PROCEDURAL_NAMES = ("spin", "cartwheel", "punch", "kick", "jump")
 VIEW_NAMES = ("three-quarter", "front", "side", "back", "high")
-LIGHTINGS = ("lit", "flat")
+LIGHTINGS = ("lit", "flat", "directional")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -68,8 +68,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "--reverse and --speed, applied in that order)")  # fmt: skip
     p.add_argument("--seed", type=int, default=0, help="seed of the keyframe noise (default 0)")
     p.add_argument("--lighting", choices=LIGHTINGS, default="lit",
-                   help="lit (default: key, fill and head lights, so a surface's shading "
-                   "changes as it turns) or flat (ambient light only)")  # fmt: skip
+                   help="lit (default: key and fill spotlights and a headlight, so a surface's "
+                   "shading changes as it turns), flat (ambient light only) or directional "
+                   "(the same lights, distant)")  # fmt: skip
     p.add_argument("--force", action="store_true", help="overwrite an existing video in --out")
 
 

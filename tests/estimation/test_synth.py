@@ -6,6 +6,7 @@ import json
 import os
 from pathlib import Path
 
+import mujoco
 import numpy as np
 import pytest
 
@@ -32,7 +33,10 @@ def test_flat_lighting_is_ambient_only() -> None:
     from bodymodel.errors import InputError
 
     body, cam = get_body(), default_camera(np.zeros(3))
-    lit, flat = (textured_model(body, cam, name) for name in LIGHTINGS)
+    lit, flat, distant = (textured_model(body, cam, name) for name in LIGHTINGS)
+    spot, directional = mujoco.mjtLightType.mjLIGHT_SPOT, mujoco.mjtLightType.mjLIGHT_DIRECTIONAL
+    assert np.all(lit.light_type == spot) and np.all(distant.light_type == directional)
+    assert np.array_equal(distant.light_diffuse, lit.light_diffuse)
     assert lit.light_diffuse.max() > 0.3 and lit.vis.headlight.diffuse.max() > 0.3
     # flat: no light depends on a surface's normal, the headlight's ambient does the rest
     for arr in (flat.light_diffuse, flat.light_specular, flat.light_ambient,
