@@ -67,7 +67,9 @@ keyframes every 10 frames: the walk 0.89, the run 0.91, the spin 0.80 (their fit
 the renderer's lights: correlation 0.93-0.96 over the normals facing the camera), the
 punch -0.13 (only its arms move, and the other half of the links cannot say anything
 of them); the jump 0.99 and the cartwheel 0.65 pass with poor fits (correlation 0.36
-and 0.04), the cartwheel's stopped by :data:`MAX_SPREAD`. With 3 degrees of keyframe
+and 0.04), the cartwheel's stopped by :data:`MAX_SPREAD`. The jump rises through the
+key spotlight's cone, a change of light with position that both halves of the links
+see alike (with the lights made directional its fit helps). With 3 degrees of keyframe
 noise the fits explain little."""
 MAX_SPREAD = 0.5
 """The largest standard deviation of the fitted irradiance (mean 1) over the samples seen
@@ -118,7 +120,7 @@ class Shading:
         coef: (4,) coefficients of :func:`sh_basis`, scaled so that the irradiance
             averages 1 over the samples the keyframes saw.
         floor: the least irradiance returned (dimensionless).
-        rows: the sample pairs the fit used.
+        rows: the patch rows (a patch seen at a pair of keyframes) the fit kept.
         spread: the irradiance's standard deviation over those samples (0: no shading).
         explained: the share of the rows' residual under no shading (``S = 1``) that
             the fit explains, cross-validated between two halves of the links (1: all
