@@ -40,7 +40,6 @@ from bodymodel.render import BodyRenderer  # noqa: E402
 from bodymodel.skeleton import LINK_NAMES  # noqa: E402
 from estimation.link_problem import LinkProblem  # noqa: E402
 from estimation.settings import EstimateSettings  # noqa: E402
-from estimation.shading import fit_shading  # noqa: E402
 from estimation.splines import MotionSpline  # noqa: E402
 from estimation.synth import LIGHTINGS  # noqa: E402
 from estimation.video_terms import VideoTerms  # noqa: E402
@@ -94,10 +93,7 @@ def main(argv: list[str] | None = None) -> int:
         terms.cache.update(start.qpos(frames))
         line = "shading: off"
         if s.shading:
-            sh = fit_shading(c.body, c.camera, terms.images[s.blur_px], keys, start.qpos(keys),
-                             terms.samples, [terms.cache.occluders(i) for i in range(len(LINK_NAMES))],
-                             s.min_cos)  # fmt: skip
-            terms.shading = sh if sh is not None and sh.usable else None
+            sh = terms.fit_shading(keys, start.qpos(keys), s)
             line = ("shading: none fitted" if sh is None else
                     f"shading: explains {sh.explained:.2f}, {'used' if sh.usable else 'not used'}")  # fmt: skip
         print(f"{args.motion}, every {args.every}, noise {args.noise:g}, {args.lighting} light; {line}")

@@ -346,31 +346,32 @@ class LinkProblem:
         return out
 
     def _world(self, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        poses = self._poses(values)
+        pts, nrm = self._world_at(self._poses(values), normals=True)
+        assert nrm is not None
+        return pts, nrm
+
+    def _world_at(self, poses: dict[int, tuple[np.ndarray, np.ndarray]], normals: bool
+                  ) -> tuple[np.ndarray, np.ndarray | None]:  # fmt: skip
+        """(F, N, 3) world points of the samples at ``poses`` (:meth:`_poses`) and, with
+        ``normals``, their (F, N, 3) world normals (else None)."""
         pts = np.empty_like(self.local_pts)
-        nrm = np.empty_like(self.local_nrm)
+        nrm = np.empty_like(self.local_nrm) if normals else None
         for j, cols in self.anchor_cols.items():
             rot, pos = poses[j]
             pts[:, cols] = np.einsum("fij,fnj->fni", rot, self.local_pts[:, cols]) + pos[:, None, :]
-            nrm[:, cols] = np.einsum("fij,fnj->fni", rot, self.local_nrm[:, cols])
+            if nrm is not None:
+                nrm[:, cols] = np.einsum("fij,fnj->fni", rot, self.local_nrm[:, cols])
         return pts, nrm
 
     def _quantities(self, values: np.ndarray) -> dict[str, np.ndarray]:
         """Per-frame image measurements; frame f's depend on frame f's values only."""
         poses = self._poses(values)
         shading = self.t.shading
-        if shading is None:
-            pts = np.empty_like(self.local_pts)
-            for j, cols in self.anchor_cols.items():
-                rot, pos = poses[j]
-                pts[:, cols] = (np.einsum("fij,fnj->fni", rot, self.local_pts[:, cols])
-                                + pos[:, None, :])  # fmt: skip
-        else:
-            pts, nrm = self._world(values)
+        pts, nrm = self._world_at(poses, normals=shading is not None)
         uv, _ = self.t.camera.project(pts)
         uv = np.nan_to_num(uv, nan=-1e3)
         vals = sample_pixels(self.images, uv)
-        if shading is not None:  # the albedo: brightness less the scene's shading
+        if shading is not None and nrm is not None:  # the albedo: brightness over shading
             vals = shading.albedo(vals, nrm)
         out = {"vals": vals,
                "sil": np.minimum(self.t.silhouette_distance(uv) / self.sil_cap, 1.0)}  # fmt: skip

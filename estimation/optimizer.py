@@ -102,7 +102,7 @@ from estimation.settings import (
     EstimateSettings,
     LinkReport,
 )
-from estimation.shading import MIN_EXPLAINED, Shading, fit_shading
+from estimation.shading import MIN_EXPLAINED, Shading
 from estimation.splines import MotionSpline
 from estimation.video_terms import VideoTerms
 
@@ -176,13 +176,8 @@ def _refine(run: _Run, s: EstimateSettings, fps: float, reports: list[LinkReport
     frames = np.arange(round(float(run.ms.spline.knots[-1])) + 1)
     kept = s.spline_links
     if s.shading:  # from the keyframes' images at their poses (exact in the spline)
-        t = run.terms
-        t.cache.update(run.ms.qpos(frames))
-        run.shading = fit_shading(t.body, t.camera, t.images[s.blur_px], run.keys,
-                                  run.ms.qpos(run.keys), t.samples,
-                                  [t.cache.occluders(i) for i in range(len(LINK_NAMES))],
-                                  s.min_cos)  # fmt: skip
-        t.shading = run.shading if run.shading is not None and run.shading.usable else None
+        run.terms.cache.update(run.ms.qpos(frames))
+        run.shading = run.terms.fit_shading(run.keys, run.ms.qpos(run.keys), s)
         if progress:
             print(shading_line(run.shading), file=sys.stderr)
     for p in range(s.passes):

@@ -178,6 +178,7 @@ def fit_shading(body: Body, camera: Camera, images: np.ndarray, keys: np.ndarray
     if len(keys) < 2:
         return None
     rot, pos = link_world_poses(body, np.asarray(key_qpos))  # (K, 11, 3, 3), (K, 11, 3)
+    key_images = images[keys]
 
     vals, nrms, seen, group = [], [], [], []
     for smp, occ in zip(samples, occluders, strict=True):
@@ -190,7 +191,7 @@ def fit_shading(body: Body, camera: Camera, images: np.ndarray, keys: np.ndarray
 
         vis = visibility(camera, wp, wn, at_keys if occ is not None else None, min_cos=min_cos)
         uv = np.nan_to_num(camera.project(wp)[0], nan=-1e3)
-        vals.append(sample_pixels(images[keys], uv))
+        vals.append(sample_pixels(key_images, uv))
         nrms.append(wn)
         seen.append(vis)
         group.append(smp.link * _PATCHES + _patch(smp.normals))
@@ -219,8 +220,8 @@ def fit_shading(body: Body, camera: Camera, images: np.ndarray, keys: np.ndarray
     coef, keep = _solve(m, g)
     # cross-validated: each half of the links (even and odd indices: each half has
     # trunk, arm and leg links) scored with the fit of the other half, against no
-    # shading at all (S = 1); in-sample, nine coefficients explain a few links'
-    # rows whatever the light (a punch: only the arms move)
+    # shading at all (S = 1); in-sample, a fit explains a few links' rows whatever
+    # the light (a punch: only the arms move)
     const = np.eye(len(g))[0] / g[0]
     half = link % 2 == 0
     if half.sum() < _MIN_ROWS // 2 or (~half).sum() < _MIN_ROWS // 2:

@@ -28,10 +28,11 @@ from bodymodel.body import Body
 from bodymodel.camera import Camera
 from bodymodel.errors import InputError
 from bodymodel.render import BodyRenderer
+from bodymodel.skeleton import LINK_NAMES
 from estimation.landmark_term import LandmarkTargets
 from estimation.occlusion import DepthCache, sample_pixels, surface_samples
 from estimation.settings import EstimateSettings
-from estimation.shading import Shading
+from estimation.shading import Shading, fit_shading
 
 
 class VideoTerms:
@@ -83,6 +84,18 @@ class VideoTerms:
         # the scene's shading, fitted at the keyframes by each run (settings.shading)
         self.shading: Shading | None = None
         self.rng_seed = settings.seed
+
+    def fit_shading(self, keys: np.ndarray, key_qpos: np.ndarray,
+                    settings: EstimateSettings) -> Shading | None:  # fmt: skip
+        """Fit the scene's shading at keyframes ``keys`` (K,) in poses ``key_qpos`` (K, 37)
+        (:func:`~estimation.shading.fit_shading`; the cache must hold those poses at those
+        frames), and compare albedo from now on if the fit is usable. Returns the fit,
+        used or not (None: too few samples to fit)."""
+        fit = fit_shading(self.body, self.camera, self.images[settings.blur_px], keys, key_qpos,
+                          self.samples, [self.cache.occluders(i) for i in range(len(LINK_NAMES))],
+                          settings.min_cos)  # fmt: skip
+        self.shading = fit if fit is not None and fit.usable else None
+        return fit
 
     def silhouette_distance(self, uv: np.ndarray) -> np.ndarray:
         """(F, N) distance (pixels) of projections to the silhouette, outside the image too."""
