@@ -49,7 +49,7 @@ def profile(problem: LinkProblem, keys: np.ndarray, shifts_deg: np.ndarray
             ) -> tuple[np.ndarray, int]:  # fmt: skip
     """The link's summed image cost at each flexion shift (a share of that at no shift)
     and the number of non-keyframes whose own cost is least at a shift other than 0."""
-    values = problem._values(problem.x0)
+    values = problem.channel_values(problem.x0)
     cy = problem.ch_of[problem.link].start + 1  # the flexion: each link's middle hinge
     rest = np.ones(problem.n_frames, bool)
     rest[keys] = False

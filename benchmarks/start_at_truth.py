@@ -39,14 +39,12 @@ from sibling import benchmark  # noqa: E402 (before the folder leaves the path)
 
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 
-from bodymodel.render import BodyRenderer  # noqa: E402
 from bodymodel.skeleton import HINGE_NAMES  # noqa: E402
-from estimation.optimizer import _refine, _Run  # noqa: E402
+from estimation.optimizer import refine_from  # noqa: E402
 from estimation.self_check import hinge_abs_deg  # noqa: E402
 from estimation.settings import EstimateSettings  # noqa: E402
 from estimation.splines import MotionSpline  # noqa: E402
 from estimation.synth import LIGHTINGS  # noqa: E402
-from estimation.video_terms import VideoTerms  # noqa: E402
 
 _FLEXION = 6 + 3 * np.arange(10) + 1  # each link's middle hinge: what the search shifts
 _UNREFINED = 6 + np.flatnonzero(benchmark("spline_floor").unrefined_hinges(EstimateSettings()))
@@ -57,11 +55,13 @@ CHANNELS = {
     "other": np.setdiff1d(np.arange(6, 36), _FLEXION),
     "unrefined": _UNREFINED,
     "refined_other": np.setdiff1d(np.arange(6, 36), np.union1d(_FLEXION, _UNREFINED)),
+    "refined": np.setdiff1d(np.arange(36), _UNREFINED),
 }
 """The channels (DOF indices) ``--truth-channels`` can start at the truth: all, the
 root's, the flexions (the hinges the search shifts), the other hinges, the hinges the
 default settings leave at the spline (``benchmarks/spline_floor.py``), the other hinges
-the refinement moves."""
+the refinement moves, and every channel the refinement moves (all but those left at the
+spline: what a perfect optimiser of the objective could set right)."""
 
 
 def truth_fitted(ms: MotionSpline, truth: np.ndarray,
@@ -123,13 +123,9 @@ def run_row(bench, spec: str, every: int, noise: float, seed: int, settings: dic
     runs = [("from_truth", start)] + ([("from_spline", ms0)] if baseline else [])
     per = {}
     for name, first in runs:
-        with BodyRenderer(c.body, c.camera, fast=True) as renderer:
-            terms = VideoTerms(c.body, c.camera, c.frames, s, renderer)
-            # the prior still pulls towards the spline through the keyframes (ms0)
-            run = _Run(keys, ms0, first, terms, keys[:0], key_qpos[:0])
-            _refine(run, s, c.fps)
-            out[name] = hinge_error(run.ms.qpos(f), truth, keys)
-            per[name] = per_hinge_deg(run.ms.qpos(f), truth, keys)
+        ms = refine_from(c.body, c.camera, c.frames, keys, key_qpos, first, c.fps, s)
+        out[name] = hinge_error(ms.qpos(f), truth, keys)
+        per[name] = per_hinge_deg(ms.qpos(f), truth, keys)
     out["spline"] = hinge_error(ms0.qpos(f), truth, keys)
     out["start"] = hinge_error(start.qpos(f), truth, keys)
     per["spline"] = per_hinge_deg(ms0.qpos(f), truth, keys)

@@ -197,7 +197,7 @@ class LinkProblem:
         self.sub = sub
         self._landmarks_setup(terms, settings, pos, rot, link)
         # visibility at the start, fixed during the solve
-        wp, wn = self._world(self._values(self.x0))
+        wp, wn = self._world(self.channel_values(self.x0))
         vis = np.zeros(wp.shape[:2], bool)
         facing = np.einsum("fni,fni->fn", wn, terms.camera.position - wp) > 0
         weight = np.zeros(wp.shape[:2])
@@ -231,7 +231,7 @@ class LinkProblem:
         self._build_blocks(key_frames)
         self.lum_scale = 1.0
         self.tau_scale = 1.0
-        v0 = self._values(self.x0)
+        v0 = self.channel_values(self.x0)
         q0 = self._quantities(v0)
         self.lum_c = 0.0
         if settings.luminance_robust > 0:  # the loss' scale: the start's spread
@@ -322,7 +322,7 @@ class LinkProblem:
 
     # --- the model --------------------------------------------------------------------
 
-    def _values(self, x: np.ndarray) -> np.ndarray:
+    def channel_values(self, x: np.ndarray) -> np.ndarray:
         """(F, nch) this link's channel values for (nr * nmv,) control values ``x``."""
         values = self.base.copy()
         values[:, self.mv] += self.bf @ x.reshape(len(self.rows), self.nmv)
@@ -457,7 +457,7 @@ class LinkProblem:
 
     def residuals(self, x: np.ndarray) -> np.ndarray:
         """The residual vector of this link's objective at control values ``x``."""
-        values = self._values(x)
+        values = self.channel_values(x)
         q = self._quantities(values)
         # the image blocks in the Jacobian's order
         parts = [scale * self._block_residuals(b, q) for b, scale in self._blocks()]
@@ -480,7 +480,7 @@ class LinkProblem:
         per channel (frames in three classes mod 3) give the torque columns.
         """
         nch = self.nmv  # parameters per control row; k-th moves channel mv[k]
-        values = self._values(x)
+        values = self.channel_values(x)
         q0 = self._quantities(values)
         h = 1e-4
         dq = []
@@ -546,7 +546,7 @@ class LinkProblem:
 
     def terms(self, x: np.ndarray) -> dict[str, float]:
         """Each term's share of the objective at ``x``."""
-        out = self.data_terms(self._values(x))
+        out = self.data_terms(self.channel_values(x))
         pr = self.prior_w * (x - self.xs)
         out["prior"] = float(pr @ pr)
         return out

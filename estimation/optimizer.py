@@ -115,6 +115,7 @@ __all__ = [
     "LinkReport",
     "VideoTerms",
     "estimate_motion",
+    "refine_from",
     "smooth_path",
 ]
 
@@ -199,6 +200,39 @@ def _refine(run: _Run, s: EstimateSettings, fps: float, reports: list[LinkReport
                     print(f"pass {p + 1} level {level} {name:12s} cost {c0:.4g} -> {c1:.4g} "
                           f"({nfev} evals, {rep.seconds:.1f} s)", file=sys.stderr)  # fmt: skip
     run.seconds += time.perf_counter() - t_run
+
+
+def refine_from(body: Body, camera: Camera, frames: np.ndarray, key_frames: np.ndarray,
+                key_qpos: np.ndarray, start: MotionSpline, fps: float,
+                settings: EstimateSettings | None = None) -> MotionSpline:  # fmt: skip
+    """The patent's level-by-level pass from a start of the caller's, without the self-check.
+
+    For measurements that ask where the objective takes a motion that starts elsewhere
+    than at the spline (``benchmarks/start_at_truth.py`` starts it at the truth). The
+    prior still pulls towards the spline through the keyframes, as in
+    :func:`estimate_motion`.
+
+    Args:
+        body, camera, frames, key_frames, key_qpos, fps: as :func:`estimate_motion`.
+        start: the first guess: a spline on the knots of the spline through the
+            keyframes subdivided every ``settings.knot_step`` frames
+            (``MotionSpline.from_keyframes(key_frames, key_qpos).subdivide_every(...)``).
+        settings: how (defaults: the patent method, scipy); ``self_check`` is ignored.
+
+    Returns:
+        The refined spline.
+    """
+    s = settings or EstimateSettings()
+    keys = np.asarray(key_frames, dtype=np.int64)
+    key_qpos = np.asarray(key_qpos, dtype=np.float64)
+    ms0 = MotionSpline.from_keyframes(keys, key_qpos).subdivide_every(s.knot_step)
+    if not np.array_equal(np.asarray(start.spline.knots), np.asarray(ms0.spline.knots)):
+        raise InputError("the start must have the knots of the spline through the keyframes")
+    with BodyRenderer(body, camera, fast=True) as renderer:
+        terms = VideoTerms(body, camera, frames, s, renderer)
+        run = _Run(keys, ms0, start, terms, keys[:0], key_qpos[:0])
+        _refine(run, s, fps)
+    return run.ms
 
 
 def blend_links(start: MotionSpline, refined: MotionSpline, weights: dict[str, float]

@@ -66,7 +66,7 @@ class SearchProblem(Protocol):
     base: np.ndarray
     search_target: np.ndarray
 
-    def _values(self, x: np.ndarray) -> np.ndarray: ...
+    def channel_values(self, x: np.ndarray) -> np.ndarray: ...
 
     def frame_costs_from_values(self, values: np.ndarray, torque: bool = True,
                                 owner: int | None = None) -> np.ndarray: ...  # fmt: skip
@@ -137,7 +137,7 @@ def search(problem: SearchProblem, x: np.ndarray) -> np.ndarray:
     fixed = np.zeros(problem.n_frames, bool)
     fixed[np.asarray(problem.ref_a)] = True
     fixed[np.asarray(problem.ref_b)] = True
-    values = problem._values(x)
+    values = problem.channel_values(x)
     target = values.copy()
     sl = problem.ch_of[problem.link]
     only = None if problem.link == 0 else problem.link  # the root: the whole trunk

@@ -100,6 +100,6 @@ def test_a_forearm_folded_inside_the_silhouette_pays_for_the_pixels_it_misses() 
             ms = MotionSpline.from_keyframes(np.arange(6), q).subdivide_every(s.knot_step)
             terms.cache.update(q)
             prob = LinkProblem(terms, s, ms, ms, link, keys, 30.0)
-            out[name] = prob.data_terms(prob._values(prob.x0))
+            out[name] = prob.data_terms(prob.channel_values(prob.x0))
     assert out["wrong"]["cover"] > 20 * max(out["truth"]["cover"], 1e-4), out
     assert out["wrong"]["cover"] > 10 * out["wrong"]["silhouette"], out

@@ -21,6 +21,7 @@ from estimation.optimizer import (
     LinkProblem,
     VideoTerms,
     estimate_motion,
+    refine_from,
 )
 from estimation.splines import MotionSpline
 from estimation.synth import synthesise, synthetic_walk
@@ -58,6 +59,21 @@ def test_never_worse_and_keys_stay_exact(tiny: dict) -> None:
     # the refinement moved something between the keys (what the result keeps of it is
     # the self-check's choice)
     assert np.abs(res.refined_qpos - res.spline_qpos).max() > 1e-4
+
+
+def test_refine_from_the_spline_is_the_whole_refinement(tiny: dict) -> None:
+    s = EstimateSettings(**{**FAST, "self_check": False})
+    p, n = tiny["poses"], len(tiny["frames"])
+    res = estimate_motion(get_body(), tiny["camera"], tiny["frames"], p.frames, p.qpos,
+                          tiny["fps"], s)  # fmt: skip
+    ms0 = MotionSpline.from_keyframes(p.frames, p.qpos).subdivide_every(s.knot_step)
+    ms = refine_from(get_body(), tiny["camera"], tiny["frames"], p.frames, p.qpos, ms0,
+                     tiny["fps"], s)  # fmt: skip
+    assert np.allclose(ms.qpos(np.arange(n)), res.refined_qpos, atol=1e-12)
+    assert np.abs(res.refined_qpos - res.spline_qpos).max() > 1e-4
+    with pytest.raises(InputError, match="knots"):
+        refine_from(get_body(), tiny["camera"], tiny["frames"], p.frames, p.qpos,
+                    MotionSpline.from_keyframes(p.frames, p.qpos), tiny["fps"], s)  # fmt: skip
 
 
 def test_seed_repeats_exactly(tiny: dict) -> None:
@@ -166,7 +182,7 @@ def test_search_finds_a_knee_far_off_the_spline(tmp_path: Path) -> None:
         terms = VideoTerms(body, cam, frames, s, r)
         terms.cache.update(off.qpos(np.arange(17)))
         prob = LinkProblem(terms, s, off, off, LINK_NAMES.index("shank_l"), keys, 30.0)
-        found = prob._values(prob.search(prob.x0))
+        found = prob.channel_values(prob.search(prob.x0))
     inner = np.setdiff1d(np.arange(17), keys)
     col = prob.ch_of[prob.link].start + 1
     true_knee = truth[inner, dof + 1]
