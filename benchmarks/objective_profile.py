@@ -39,6 +39,7 @@ sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 from bodymodel.render import BodyRenderer  # noqa: E402
 from bodymodel.skeleton import LINK_NAMES  # noqa: E402
 from estimation.link_problem import LinkProblem  # noqa: E402
+from estimation.optimizer import shading_line  # noqa: E402
 from estimation.settings import EstimateSettings  # noqa: E402
 from estimation.splines import MotionSpline  # noqa: E402
 from estimation.synth import LIGHTINGS  # noqa: E402
@@ -93,9 +94,7 @@ def main(argv: list[str] | None = None) -> int:
         terms.cache.update(start.qpos(frames))
         line = "shading: off"
         if s.shading:
-            sh = terms.fit_shading(keys, start.qpos(keys), s)
-            line = ("shading: none fitted" if sh is None else
-                    f"shading: explains {sh.explained:.2f}, {'used' if sh.usable else 'not used'}")  # fmt: skip
+            line = shading_line(terms.fit_shading(keys, start.qpos(keys), s))
         print(f"{args.motion}, every {args.every}, noise {args.noise:g}, {args.lighting} light; {line}")
         print("| link | " + " | ".join(f"{d:+.0f}" for d in shifts) + " | frames preferring a shift |")
         print("|---|" + "---|" * (len(shifts) + 1))

@@ -225,12 +225,11 @@ def refine_from(body: Body, camera: Camera, frames: np.ndarray, key_frames: np.n
     s = settings or EstimateSettings()
     keys = np.asarray(key_frames, dtype=np.int64)
     key_qpos = np.asarray(key_qpos, dtype=np.float64)
-    ms0 = MotionSpline.from_keyframes(keys, key_qpos).subdivide_every(s.knot_step)
-    if not np.array_equal(np.asarray(start.spline.knots), np.asarray(ms0.spline.knots)):
-        raise InputError("the start must have the knots of the spline through the keyframes")
     with BodyRenderer(body, camera, fast=True) as renderer:
-        terms = VideoTerms(body, camera, frames, s, renderer)
-        run = _Run(keys, ms0, start, terms, keys[:0], key_qpos[:0])
+        run = _new_run(VideoTerms(body, camera, frames, s, renderer), renderer, s, keys, key_qpos)
+        if not np.array_equal(np.asarray(start.spline.knots), np.asarray(run.ms0.spline.knots)):
+            raise InputError("the start must have the knots of the spline through the keyframes")
+        run.ms = start
         _refine(run, s, fps)
     return run.ms
 
