@@ -162,9 +162,22 @@ def row_line(r: dict) -> str:
             f"{r['noise_deg']:g} | {sp:.2f} | {' | '.join(cells)} |")  # fmt: skip
 
 
+def oracle_ratio(r: dict) -> float:
+    """A row's error, as a share of the spline's, of the better of the spline and the
+    refinement from the truth taken per hinge with the truth as the judge: the most any
+    choice between the two (a self-check's) could reach. NaN without per-hinge errors."""
+    per = r.get("per_hinge")
+    if not per:
+        return float("nan")
+    sp = np.array([v["spline"] for v in per.values()])
+    ft = np.array([v["from_truth"] for v in per.values()])
+    return float(np.minimum(sp, ft).mean() / sp.mean())
+
+
 def summary_lines(rows: list[dict]) -> list[str]:
-    """Mean ratios to the spline of the start and both refinements, tuned and held out,
-    per keyframe spacing, noise and choice of the channels started at the truth."""
+    """Mean ratios to the spline of the start, both refinements and the per-hinge oracle
+    (:func:`oracle_ratio`), tuned and held out, per keyframe spacing, noise and choice of
+    the channels started at the truth."""
 
     def case(r: dict) -> tuple:
         return r.get("truth_channels", "all"), r["every"], r["noise_deg"], r.get("lighting", "lit")
@@ -180,10 +193,12 @@ def summary_lines(rows: list[dict]) -> list[str]:
                  if all(k in r for r in sel) else "-"
                  for k in ("start", "from_truth", "from_spline")}  # fmt: skip
             lit = "" if light == "lit" else f", {light} light"
+            oracle = np.mean([oracle_ratio(r) for r in sel])
             out.append(f"every {every}, noise {noise:g}{lit}, {chans} at the truth, {label}: "
                        f"{len(sel)} rows, mean ratio start "
                        f"{m['start']}, refined from the truth {m['from_truth']}, from the spline "
-                       f"{m['from_spline']}")  # fmt: skip
+                       f"{m['from_spline']}, per-hinge oracle of spline and refinement from "
+                       f"the truth {'-' if np.isnan(oracle) else f'{oracle:.3f}'}")  # fmt: skip
     return out
 
 
