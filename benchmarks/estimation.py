@@ -21,7 +21,7 @@ Motions (``--motions``, comma-separated; a group name picks its members):
   left). Written ``CLIP~VARIANT[~VARIANT]``; the group is ``VARIANTS``, one variant of
   each kind.
 - ``unseen``: procedural motions of kinds no clip contains
-  (:mod:`estimation.procedural`): spin (720 degrees), cartwheel, punch, kick, jump.
+  (:mod:`estimation.synthetic.procedural`): spin (720 degrees), cartwheel, punch, kick, jump.
 
 The protocol:
 
@@ -77,24 +77,25 @@ _HERE = Path(__file__).resolve().parent
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 
 from bodymodel.body import Body, get_body  # noqa: E402
-from bodymodel.camera import Camera  # noqa: E402
+from bodymodel.camera.pinhole import Camera  # noqa: E402
+from bodymodel.formats.retarget import import_motion  # noqa: E402
 from bodymodel.motion import Motion  # noqa: E402
 from bodymodel.poses import PoseSet, load_poses  # noqa: E402
-from bodymodel.retarget import import_motion  # noqa: E402
 from bodymodel.skeleton import LINK_NAMES  # noqa: E402
 from bodymodel.variants import mirror, retime, reverse  # noqa: E402
+from bodymodel.video import VideoReader  # noqa: E402
 from estimation.evaluate import evaluate_qpos  # noqa: E402
-from estimation.landmark_term import LandmarkTargets  # noqa: E402
-from estimation.optimizer import EstimateSettings, estimate_motion  # noqa: E402
-from estimation.procedural import PROCEDURAL  # noqa: E402
-from estimation.self_check import (  # noqa: E402
+from estimation.refine.optimizer import EstimateSettings, estimate_motion  # noqa: E402
+from estimation.refine.self_check import (  # noqa: E402
     choose_weight,
     held_out_folds,
     trust_units,
     unit_channels,
     vetoed,
 )
-from estimation.synth import (  # noqa: E402
+from estimation.refine.terms.landmark import LandmarkTargets  # noqa: E402
+from estimation.synthetic.procedural import PROCEDURAL  # noqa: E402
+from estimation.synthetic.synth import (  # noqa: E402
     LIGHTINGS,
     VIEWS,
     SynthResult,
@@ -102,7 +103,6 @@ from estimation.synth import (  # noqa: E402
     synthesise,
     synthetic_landmarks,
 )
-from estimation.video import VideoReader  # noqa: E402
 
 DATA = Path(__file__).resolve().parent.parent / "tests" / "data" / "motions"
 CLIPS = ("walk", "run", "cmu", "mixamo", "mocapbank")
@@ -204,7 +204,7 @@ class SyntheticCase:
         frames: (F, H, W) float32 luminance of the video.
         fps: its frame rate.
         poses: the keyframes (every K frames, with their noise).
-        synth: what :func:`~estimation.synth.synthesise` wrote (its visibility is used).
+        synth: what :func:`~estimation.synthetic.synth.synthesise` wrote (its visibility is used).
     """
 
     motion: Motion
@@ -220,7 +220,7 @@ def synthetic_case(spec: str, every: int, noise: float, seed: int,
                    size: tuple[int, int] = (320, 240), lighting: str = "lit") -> SyntheticCase:  # fmt: skip
     """Render ``spec`` (a motion of :func:`make_motion`) at ``size`` (width, height;
     320x240 by default) with keyframes every ``every`` frames and ``noise`` deg of
-    keyframe noise, lit as ``lighting`` says (:data:`estimation.synth.LIGHTINGS`), and
+    keyframe noise, lit as ``lighting`` says (:data:`estimation.synthetic.synth.LIGHTINGS`), and
     read it back."""
     motion, view = make_motion(spec)
     body = get_body(motion.body)
@@ -243,7 +243,7 @@ def run_case(spec: str, every: int, noise: float, methods: list[str], settings: 
     method, score.
 
     With ``landmarks_px`` the estimate also gets 2D landmarks made from the true joints
-    with that much noise (:func:`~estimation.synth.synthetic_landmarks`): an ideal pose
+    with that much noise (:func:`~estimation.synthetic.synth.synthetic_landmarks`): an ideal pose
     model, the landmark term's best case.
     """
     c = synthetic_case(spec, every, noise, seed, size, lighting)
@@ -347,10 +347,10 @@ def replay(row: dict, z: float, veto: bool = True, per: str | None = None) -> fl
     """The checked estimate's ``hinge_deg`` had the self-check used margin ``z``.
 
     From the row's held-out keyframe errors (the same rules as the estimator's,
-    :func:`~estimation.self_check.choose_weight`, weights 0 and 1, per link or per hinge
+    :func:`~estimation.refine.self_check.choose_weight`, weights 0 and 1, per link or per hinge
     (``per``; None: the estimator's default, or per link for rows without per-hinge
     errors), and with ``veto``
-    :func:`~estimation.self_check.vetoed` over the two folds) and its errors of spline
+    :func:`~estimation.refine.self_check.vetoed` over the two folds) and its errors of spline
     and whole refinement per hinge (per link in rows written before those were
     recorded: then only ``per="link"``); None for rows without them.
     """
@@ -609,7 +609,7 @@ def main(argv: list[str] | None = None) -> int:
                     "of noise (an ideal pose model)")  # fmt: skip
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--lighting", default="lit", choices=LIGHTINGS,
-                    help="how the synthetic videos are lit (estimation.synth.LIGHTINGS)")
+                    help="how the synthetic videos are lit (estimation.synthetic.synth.LIGHTINGS)")
     ap.add_argument("--size", default="320x240", help="WxH of the synthetic videos "
                     "(default 320x240; the settings' pixel figures stay as given)")  # fmt: skip
     args = ap.parse_args(argv)

@@ -27,9 +27,9 @@ from pathlib import Path
 
 import numpy as np
 
+from bodymodel.formats.retarget import import_motion
 from bodymodel.motion import Motion
 from bodymodel.poses import poses_from_motion
-from bodymodel.retarget import import_motion
 from ica.interpolation import interpolate
 from ica.model import MotionICA
 from ica.priors import fit_priors

@@ -17,7 +17,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from bodymodel.body import get_body
-from bodymodel.dynamics import inverse_dynamics_states
+from bodymodel.dynamics.inverse import inverse_dynamics_states
 from bodymodel.ranges import joint_range_deg
 from bodymodel.skeleton import HINGE_NAMES
 

@@ -2,7 +2,7 @@
 
 Every row renders a synthetic video (``hitogata synth``'s textured body at 320x240, the
 clip's keyframes every 15 frames with 3 deg of noise, as in ``benchmarks/estimation.py``),
-makes 2D landmarks from the true body points (:data:`estimation.keyframe_fit.BODY_POINTS`
+makes 2D landmarks from the true body points (:data:`estimation.realvideo.keyframe_fit.BODY_POINTS`
 projected through the camera) spoilt as a pose model spoils them, and estimates the
 motion with the landmark term at several weights (0: without landmarks):
 
@@ -47,9 +47,9 @@ from sibling import benchmark  # noqa: E402 (before the folder leaves the path)
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 
 from estimation.evaluate import evaluate_qpos  # noqa: E402
-from estimation.landmark_term import LandmarkTargets  # noqa: E402
-from estimation.optimizer import EstimateSettings, estimate_motion  # noqa: E402
-from estimation.synth import synthetic_landmarks, synthetic_world_landmarks  # noqa: E402
+from estimation.refine.optimizer import EstimateSettings, estimate_motion  # noqa: E402
+from estimation.refine.terms.landmark import LandmarkTargets  # noqa: E402
+from estimation.synthetic.synth import synthetic_landmarks, synthetic_world_landmarks  # noqa: E402
 
 CONDITIONS = ((1.0, 0.0, 0.0), (3.0, 0.0, 0.0), (6.0, 0.0, 0.0), (3.0, 0.1, 0.0),
               (3.0, 0.0, 0.05))  # fmt: skip

@@ -32,18 +32,18 @@ _HERE = Path(__file__).resolve().parent
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 
 from bodymodel.body import get_body  # noqa: E402
-from bodymodel.camera import Camera  # noqa: E402
-from bodymodel.dynamics import LINK_DOFS  # noqa: E402
-from bodymodel.motion_files import load_motion  # noqa: E402
+from bodymodel.camera.pinhole import Camera  # noqa: E402
+from bodymodel.dynamics.inverse import LINK_DOFS  # noqa: E402
+from bodymodel.formats.motion_files import load_motion  # noqa: E402
 from bodymodel.poses import load_poses  # noqa: E402
 from bodymodel.render import BodyRenderer  # noqa: E402
 from bodymodel.skeleton import LINKS  # noqa: E402
-from estimation.link_problem import LinkProblem  # noqa: E402
-from estimation.optimizer import EstimateSettings, estimate_motion  # noqa: E402
-from estimation.splines import MotionSpline  # noqa: E402
-from estimation.synth import synthesise  # noqa: E402
-from estimation.video import VideoReader  # noqa: E402
-from estimation.video_terms import VideoTerms  # noqa: E402
+from bodymodel.video import VideoReader  # noqa: E402
+from estimation.refine.link_problem import LinkProblem  # noqa: E402
+from estimation.refine.optimizer import EstimateSettings, estimate_motion  # noqa: E402
+from estimation.refine.splines import MotionSpline  # noqa: E402
+from estimation.refine.video_terms import VideoTerms  # noqa: E402
+from estimation.synthetic.synth import synthesise  # noqa: E402
 
 
 def link_values(ms: MotionSpline, qpos: np.ndarray, link: int,
@@ -105,7 +105,7 @@ def main(argv: list[str] | None = None) -> int:
     import json
 
     if args.motion.startswith("procedural:"):
-        from estimation.procedural import PROCEDURAL
+        from estimation.synthetic.procedural import PROCEDURAL
 
         motion = PROCEDURAL[args.motion.split(":", 1)[1]]()
     else:

@@ -16,7 +16,7 @@ many frames would pick a shift other than 0 on their own.
 
 ``--lighting flat`` renders the video with ambient light only (no surface changes
 brightness as it turns); the default renders it lit as every benchmark does. With
-``"shading": true`` the estimator's shading fit (``estimation.shading``) is used when it
+``"shading": true`` the estimator's shading fit (``estimation.refine.terms.shading``) is used when it
 passes its test, as in an estimate. Motions are those of ``benchmarks/estimation.py``.
 """
 
@@ -38,12 +38,12 @@ sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 
 from bodymodel.render import BodyRenderer  # noqa: E402
 from bodymodel.skeleton import LINK_NAMES  # noqa: E402
-from estimation.link_problem import LinkProblem  # noqa: E402
-from estimation.optimizer import shading_line  # noqa: E402
-from estimation.settings import EstimateSettings  # noqa: E402
-from estimation.splines import MotionSpline  # noqa: E402
-from estimation.synth import LIGHTINGS  # noqa: E402
-from estimation.video_terms import VideoTerms  # noqa: E402
+from estimation.refine.link_problem import LinkProblem  # noqa: E402
+from estimation.refine.optimizer import shading_line  # noqa: E402
+from estimation.refine.settings import EstimateSettings  # noqa: E402
+from estimation.refine.splines import MotionSpline  # noqa: E402
+from estimation.refine.video_terms import VideoTerms  # noqa: E402
+from estimation.synthetic.synth import LIGHTINGS  # noqa: E402
 
 
 def profile(problem: LinkProblem, keys: np.ndarray, shifts_deg: np.ndarray

@@ -7,8 +7,8 @@ the real recording does not contain: each row renders a synthetic video (320x240
 ``benchmarks/estimation.py``), makes the pose model's output from the true body points
 (2D landmarks with ``--px`` of noise, 3D landmarks in the camera's axes with ``--world-m``
 of noise, confidence 0.9), picks ``--auto`` keyframes from the landmarks
-(:func:`estimation.auto_keyframes.auto_keyframes`), fits the body at them
-(:func:`estimation.keyframe_fit.fit_keyframes`) and estimates:
+(:func:`estimation.acquisition.auto_keyframes.auto_keyframes`), fits the body at them
+(:func:`estimation.realvideo.keyframe_fit.fit_keyframes`) and estimates:
 
 - ``spline``: the spline through the fitted keyframes;
 - ``before``: the estimate as it was before the real-video defaults of this version
@@ -40,11 +40,11 @@ from sibling import benchmark  # noqa: E402 (before the folder leaves the path)
 
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 
-from estimation.auto_keyframes import auto_keyframes  # noqa: E402
-from estimation.keyframe_fit import FITTED_KEY_WEIGHT, body_points, fit_keyframes  # noqa: E402
-from estimation.landmark_term import LandmarkTargets  # noqa: E402
-from estimation.optimizer import EstimateSettings, estimate_motion  # noqa: E402
-from estimation.synth import synthetic_landmarks, synthetic_world_landmarks  # noqa: E402
+from estimation.acquisition.auto_keyframes import auto_keyframes  # noqa: E402
+from estimation.realvideo.keyframe_fit import FITTED_KEY_WEIGHT, body_points, fit_keyframes  # noqa: E402
+from estimation.refine.optimizer import EstimateSettings, estimate_motion  # noqa: E402
+from estimation.refine.terms.landmark import LandmarkTargets  # noqa: E402
+from estimation.synthetic.synth import synthetic_landmarks, synthetic_world_landmarks  # noqa: E402
 
 MOTIONS = "walk,mixamo,punch,kick,jump,cartwheel~front,spin"
 VARIANTS = {

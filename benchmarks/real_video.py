@@ -14,7 +14,7 @@ a time, the way a user would run it:
 confidence above 0.5, linear triangulation): with two views left there is no third to
 outvote a wrong one, so a point is kept only where it reprojects within ``--max-px`` of
 both views' landmarks and the two rays meet at an angle of at least 5 degrees. Every
-view's landmarks get the left/right fix of :mod:`estimation.sides` first (in cam02 the
+view's landmarks get the left/right fix of :mod:`estimation.realvideo.sides` first (in cam02 the
 pose model names the whole body wrongly for 36 frames; uncorrected, those frames
 spoil the reference of the other two views).
 
@@ -55,21 +55,21 @@ sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 
 from bodymodel.anthropometry import BodyParams  # noqa: E402
 from bodymodel.body import get_body  # noqa: E402
-from bodymodel.calibration import read_calibration, undistort_pixels  # noqa: E402
-from bodymodel.camera import Camera  # noqa: E402
-from estimation.auto_keyframes import auto_keyframes, every_keyframes  # noqa: E402
-from estimation.keyframe_fit import (  # noqa: E402
+from bodymodel.camera.calibration import read_calibration, undistort_pixels  # noqa: E402
+from bodymodel.camera.pinhole import Camera  # noqa: E402
+from bodymodel.video import VideoReader  # noqa: E402
+from estimation.acquisition.auto_keyframes import auto_keyframes, every_keyframes  # noqa: E402
+from estimation.realvideo.keyframe_fit import (  # noqa: E402
     FITTED_KEY_WEIGHT,
     POINT_NAMES,
     body_points,
     fit_keyframes,
 )
-from estimation.landmark_term import targets_and_masks  # noqa: E402
-from estimation.landmarks import extract_landmarks  # noqa: E402
-from estimation.optimizer import EstimateSettings, estimate_motion  # noqa: E402
-from estimation.sides import landmarks_with_consistent_sides  # noqa: E402
-from estimation.stature import scaled_poses, stature_from_floor  # noqa: E402
-from estimation.video import VideoReader  # noqa: E402
+from estimation.realvideo.landmarks import extract_landmarks  # noqa: E402
+from estimation.realvideo.sides import landmarks_with_consistent_sides  # noqa: E402
+from estimation.realvideo.stature import scaled_poses, stature_from_floor  # noqa: E402
+from estimation.refine.optimizer import EstimateSettings, estimate_motion  # noqa: E402
+from estimation.refine.terms.landmark import targets_and_masks  # noqa: E402
 
 DATA = _HERE.parent.parent / "shared" / "video" / "pose2sim_single_person"
 JOINTS = ("shoulder_l", "shoulder_r", "elbow_l", "elbow_r", "wrist_l", "wrist_r", "hip_l",

@@ -34,7 +34,7 @@ import mujoco
 import numpy as np
 
 from bodymodel.body import get_body
-from bodymodel.camera import CAMERA_NAME, Camera, default_camera
+from bodymodel.camera.pinhole import CAMERA_NAME, Camera, default_camera
 from bodymodel.motion import Motion
 from bodymodel.render import BodyRenderer, camera_model
 from bodymodel.skeleton import HINGE_NAMES

@@ -36,12 +36,12 @@ from sibling import benchmark  # noqa: E402 (before the folder leaves the path)
 
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 
-from bodymodel.dynamics import LINK_DOFS  # noqa: E402
+from bodymodel.dynamics.inverse import LINK_DOFS  # noqa: E402
 from bodymodel.skeleton import HINGE_NAMES, LINK_NAMES  # noqa: E402
-from estimation.link_problem import held_dof  # noqa: E402
-from estimation.settings import EstimateSettings  # noqa: E402
-from estimation.splines import MotionSpline  # noqa: E402
-from estimation.synth import keyframe_numbers, noisy_keyframes  # noqa: E402
+from estimation.refine.link_problem import held_dof  # noqa: E402
+from estimation.refine.settings import EstimateSettings  # noqa: E402
+from estimation.refine.splines import MotionSpline  # noqa: E402
+from estimation.synthetic.synth import keyframe_numbers, noisy_keyframes  # noqa: E402
 
 
 def floor(motion_qpos: np.ndarray, keys: np.ndarray, key_qpos: np.ndarray,

@@ -40,11 +40,11 @@ from sibling import benchmark  # noqa: E402 (before the folder leaves the path)
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 
 from bodymodel.skeleton import HINGE_NAMES  # noqa: E402
-from estimation.optimizer import refine_from  # noqa: E402
-from estimation.self_check import hinge_abs_deg  # noqa: E402
-from estimation.settings import EstimateSettings  # noqa: E402
-from estimation.splines import MotionSpline  # noqa: E402
-from estimation.synth import LIGHTINGS  # noqa: E402
+from estimation.refine.optimizer import refine_from  # noqa: E402
+from estimation.refine.self_check import hinge_abs_deg  # noqa: E402
+from estimation.refine.settings import EstimateSettings  # noqa: E402
+from estimation.refine.splines import MotionSpline  # noqa: E402
+from estimation.synthetic.synth import LIGHTINGS  # noqa: E402
 
 _FLEXION = 6 + 3 * np.arange(10) + 1  # each link's middle hinge: what the search shifts
 _UNREFINED = 6 + np.flatnonzero(benchmark("spline_floor").unrefined_hinges(EstimateSettings()))
@@ -108,7 +108,7 @@ def run_row(bench, spec: str, every: int, noise: float, seed: int, settings: dic
     """One row: the errors of spline, start, refinement from the truth and (``baseline``)
     from the spline, overall and per hinge (``per_hinge``: name -> the same errors);
     ``channels`` (a key of :data:`CHANNELS`) start at the truth; the video is lit as
-    ``lighting`` says (:data:`estimation.synth.LIGHTINGS`)."""
+    ``lighting`` says (:data:`estimation.synthetic.synth.LIGHTINGS`)."""
     c = bench.synthetic_case(spec, every, noise, seed, lighting=lighting)
     s = EstimateSettings(**{**settings, "self_check": False})
     truth = np.asarray(c.motion.qpos)

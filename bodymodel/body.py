@@ -7,7 +7,7 @@ from functools import lru_cache
 import mujoco
 import numpy as np
 
-from bodymodel import anthropometry as anth
+import bodymodel.anthropometry as anth
 from bodymodel.anthropometry import BodyParams
 from bodymodel.builder import build_spec
 from bodymodel.errors import InputError

@@ -12,7 +12,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from bodymodel import anthropometry as anth
+import bodymodel.anthropometry as anth
 from bodymodel.anthropometry import BodyParams
 from bodymodel.ranges import joint_range_deg
 from bodymodel.skeleton import AXES, LINK_BY_NAME, LINKS, ROOT_JOINT

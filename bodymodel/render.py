@@ -1,4 +1,4 @@
-"""Offscreen renders of a posed body from a :class:`~bodymodel.camera.Camera`.
+"""Offscreen renders of a posed body from a :class:`~bodymodel.camera.pinhole.Camera`.
 
 RGB (the lit, textured scene), planar depth in metres and link masks (which link each
 pixel shows), with one OpenGL context, one scene and one set of buffers reused across
@@ -29,7 +29,7 @@ import numpy as np
 from bodymodel.anthropometry import BodyParams
 from bodymodel.body import Body
 from bodymodel.builder import build_spec
-from bodymodel.camera import CAMERA_NAME, Camera, check_fits
+from bodymodel.camera.pinhole import CAMERA_NAME, Camera, check_fits
 from bodymodel.skeleton import LINK_NAMES
 
 _FAST_OFF = (

@@ -26,8 +26,8 @@ from scipy.spatial.transform import Rotation
 from bodymodel.body import get_body
 from bodymodel.errors import InputError
 from bodymodel.fileio import load_npz
+from bodymodel.formats.motion_files import load_motion_npz
 from bodymodel.kinematics import joint_centres
-from bodymodel.motion_files import load_motion_npz
 from bodymodel.skeleton import JOINT_NAMES, LINK_NAMES, LINKS
 
 OCCLUDED_BELOW = 0.3

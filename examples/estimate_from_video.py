@@ -17,13 +17,13 @@ import tempfile
 from pathlib import Path
 
 from bodymodel.body import get_body
-from bodymodel.camera import Camera
+from bodymodel.camera.pinhole import Camera
+from bodymodel.formats.retarget import import_motion
 from bodymodel.poses import load_poses
-from bodymodel.retarget import import_motion
+from bodymodel.video import VideoReader
 from estimation.evaluate import evaluate_qpos
-from estimation.optimizer import EstimateSettings, estimate_motion
-from estimation.synth import synthesise
-from estimation.video import VideoReader
+from estimation.refine.optimizer import EstimateSettings, estimate_motion
+from estimation.synthetic.synth import synthesise
 
 data = Path(__file__).resolve().parent.parent / "tests" / "data" / "motions"
 out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(tempfile.mkdtemp(prefix="hitogata_"))

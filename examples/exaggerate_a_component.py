@@ -13,8 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
+from bodymodel.formats.retarget import import_motion
 from bodymodel.poses import poses_from_motion
-from bodymodel.retarget import import_motion
 from ica import Gain, MotionICA, edit_motion, interpolate
 
 data = Path(__file__).resolve().parent.parent / "tests" / "data" / "motions"

@@ -14,8 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from bodymodel.dynamics import inverse_dynamics, link_torque_norms
-from bodymodel.retarget import import_motion
+from bodymodel.dynamics.inverse import inverse_dynamics, link_torque_norms
+from bodymodel.formats.retarget import import_motion
 from bodymodel.skeleton import LINK_NAMES, LINKS
 
 clip = (

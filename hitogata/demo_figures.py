@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from bodymodel.dynamics import inverse_dynamics, link_torque_norms
-from bodymodel.motion_files import load_motion
+from bodymodel.dynamics.inverse import inverse_dynamics, link_torque_norms
+from bodymodel.formats.motion_files import load_motion
 from bodymodel.skeleton import JOINT_NAMES
 from hitogata.plots import plot_time_series
 

@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from bodymodel.camera import Camera
+from bodymodel.camera.pinhole import Camera
 from bodymodel.errors import InputError
 from bodymodel.fileio import check_output_path, publish
 from bodymodel.motion import Motion
@@ -414,7 +414,7 @@ def render_motion(
             an overlay that is unreadable, of another size or too short.
     """
     from bodymodel.body import get_body
-    from bodymodel.camera import follow_cameras
+    from bodymodel.camera.pinhole import follow_cameras
     from bodymodel.render import BodyRenderer
 
     size = camera.size

@@ -24,7 +24,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from bodymodel.camera import CAMERA_NAME, Camera
+from bodymodel.camera.pinhole import CAMERA_NAME, Camera
 from bodymodel.errors import InputError
 from bodymodel.motion import Motion
 

@@ -33,8 +33,8 @@ from bodymodel.anthropometry import BodyParams
 from bodymodel.arrays import readonly
 from bodymodel.errors import InputError
 from bodymodel.fileio import load_npz, save_npz
+from bodymodel.formats.motion_files import body_arrays, body_from_arrays
 from bodymodel.motion import Motion
-from bodymodel.motion_files import body_arrays, body_from_arrays
 from ica.signals import SignalSpec, qpos_to_signals, signals_to_qpos
 
 FORMAT = "hitogata-ica"

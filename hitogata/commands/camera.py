@@ -27,8 +27,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from bodymodel.calibration import pick_camera, read_calibration
-    from bodymodel.camera import camera_attitude
+    from bodymodel.camera.calibration import pick_camera, read_calibration
+    from bodymodel.camera.pinhole import camera_attitude
     from bodymodel.errors import InputError
     from hitogata.cli_util import refuse_overwrite
 
@@ -37,7 +37,7 @@ def run(args: argparse.Namespace) -> int:
     chosen = pick_camera(read_calibration(args.source), args.name)
     cam = chosen.camera if args.scale == 1.0 else chosen.camera.scaled(args.scale)
     if args.video:
-        from estimation.video import VideoReader
+        from bodymodel.video import VideoReader
 
         with VideoReader(args.video) as v:
             if v.source_size != cam.size:

@@ -10,7 +10,7 @@ from hitogata.cli import add_command
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    from estimation.optimizer import OPTIMIZERS, EstimateSettings
+    from estimation.refine.optimizer import OPTIMIZERS, EstimateSettings
 
     d = EstimateSettings()
     p = add_command(
@@ -106,14 +106,14 @@ def run(args: argparse.Namespace) -> int:
 
     from bodymodel.anthropometry import BodyParams
     from bodymodel.body import get_body
-    from bodymodel.camera import Camera
+    from bodymodel.camera.pinhole import Camera
     from bodymodel.fileio import check_output_path, write_text
+    from bodymodel.formats.motion_files import save_motion_npz
     from bodymodel.motion import Motion
-    from bodymodel.motion_files import save_motion_npz
     from bodymodel.poses import load_poses, pose_file_height
-    from estimation.keyframes import local_frames, validate_keyframes
-    from estimation.optimizer import EstimateSettings, estimate_motion
-    from estimation.video import VideoReader
+    from bodymodel.video import VideoReader
+    from estimation.acquisition.keyframes import local_frames, validate_keyframes
+    from estimation.refine.optimizer import EstimateSettings, estimate_motion
     from hitogata.cli_util import refuse_overwrite
 
     out = check_output_path(args.out, (".npz",))
@@ -152,9 +152,9 @@ def run(args: argparse.Namespace) -> int:
         fps = video.fps
     targets = masks = None
     if args.landmarks:
-        from estimation.landmark_term import targets_and_masks
-        from estimation.landmarks import load_landmarks
-        from estimation.sides import landmarks_with_consistent_sides
+        from estimation.realvideo.landmarks import load_landmarks
+        from estimation.realvideo.sides import landmarks_with_consistent_sides
+        from estimation.refine.terms.landmark import targets_and_masks
 
         lm, _ = landmarks_with_consistent_sides(load_landmarks(args.landmarks))
         lm.check_video(args.video)

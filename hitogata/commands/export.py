@@ -24,9 +24,9 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from bodymodel.exports import save_motion_json, save_motion_mjcf
     from bodymodel.fileio import check_output_path
-    from bodymodel.motion_files import load_motion, save_motion
+    from bodymodel.formats.exports import save_motion_json, save_motion_mjcf
+    from bodymodel.formats.motion_files import load_motion, save_motion
     from hitogata.cli_util import refuse_overwrite
 
     out = check_output_path(args.out, SUFFIXES)

@@ -110,7 +110,7 @@ def _print_variance(ica: object, motions: list | None = None) -> None:
 
 
 def run_fit(args: argparse.Namespace) -> int:
-    from bodymodel.motion_files import load_motion
+    from bodymodel.formats.motion_files import load_motion
     from ica.model import MotionICA
     from ica.signals import SignalSpec
 
@@ -141,7 +141,7 @@ def run_fit(args: argparse.Namespace) -> int:
 
 
 def run_plot(args: argparse.Namespace) -> int:
-    from bodymodel.motion_files import load_motion
+    from bodymodel.formats.motion_files import load_motion
     from hitogata.ica_plots import fig3
     from ica.model import MotionICA
 
@@ -204,7 +204,7 @@ def parse_edits(gains: list[str], offsets: list[str], replaces: list[str]) -> li
 
 
 def run_edit(args: argparse.Namespace) -> int:
-    from bodymodel.motion_files import load_motion, save_motion
+    from bodymodel.formats.motion_files import load_motion, save_motion
     from ica.editing import edit_motion
     from ica.model import MotionICA
 
@@ -223,7 +223,7 @@ def run_edit(args: argparse.Namespace) -> int:
 
 
 def run_isolate(args: argparse.Namespace) -> int:
-    from bodymodel.motion_files import load_motion, save_motion
+    from bodymodel.formats.motion_files import load_motion, save_motion
     from ica.editing import isolate
     from ica.model import MotionICA
 

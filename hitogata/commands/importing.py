@@ -44,8 +44,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from bodymodel.anthropometry import BodyParams
     from bodymodel.fileio import check_output_path
-    from bodymodel.motion_files import save_motion
-    from bodymodel.retarget import import_motion
+    from bodymodel.formats.motion_files import save_motion
+    from bodymodel.formats.retarget import import_motion
     from hitogata.cli_util import refuse_overwrite
 
     out = check_output_path(args.out, (".npz", ".csv", ".bvh"))

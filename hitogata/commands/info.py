@@ -60,7 +60,7 @@ def motion_report(motion) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from bodymodel.motion_files import load_motion
+    from bodymodel.formats.motion_files import load_motion
 
     print(motion_report(load_motion(args.input)))
     return 0

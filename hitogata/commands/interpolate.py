@@ -38,7 +38,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from bodymodel.fileio import check_output_path
-    from bodymodel.motion_files import save_motion
+    from bodymodel.formats.motion_files import save_motion
     from bodymodel.poses import load_poses
     from hitogata.cli_util import refuse_overwrite
     from ica.interpolation import interpolate

@@ -55,17 +55,21 @@ def run(args: argparse.Namespace) -> int:
 
     from bodymodel.anthropometry import BodyParams
     from bodymodel.body import get_body
-    from bodymodel.calibration import undistort_pixels
-    from bodymodel.camera import Camera, camera_attitude
+    from bodymodel.camera.calibration import undistort_pixels
+    from bodymodel.camera.pinhole import Camera, camera_attitude
     from bodymodel.errors import InputError
     from bodymodel.fileio import check_output_path
     from bodymodel.poses import PoseSet, save_poses
-    from estimation.auto_keyframes import auto_keyframes, every_keyframes, listed_keyframes
-    from estimation.camera_guess import guess_camera, level_on_floor
-    from estimation.keyframe_fit import FITTED_KEY_WEIGHT, fit_keyframes
-    from estimation.landmarks import load_landmarks
-    from estimation.sides import landmarks_with_consistent_sides
-    from estimation.stature import stature_from_floor
+    from estimation.acquisition.auto_keyframes import (
+        auto_keyframes,
+        every_keyframes,
+        listed_keyframes,
+    )
+    from estimation.realvideo.camera_guess import guess_camera, level_on_floor
+    from estimation.realvideo.keyframe_fit import FITTED_KEY_WEIGHT, fit_keyframes
+    from estimation.realvideo.landmarks import load_landmarks
+    from estimation.realvideo.sides import landmarks_with_consistent_sides
+    from estimation.realvideo.stature import stature_from_floor
     from hitogata.cli_util import refuse_overwrite
 
     floor = args.height.strip().lower() == "floor"

@@ -34,8 +34,8 @@ def run(args: argparse.Namespace) -> int:
     import sys
 
     from bodymodel.fileio import check_output_path
-    from estimation.landmarks import extract_landmarks, save_landmarks
-    from estimation.people import format_ranges, missing_ranges, parse_person
+    from estimation.realvideo.landmarks import extract_landmarks, save_landmarks
+    from estimation.realvideo.people import format_ranges, missing_ranges, parse_person
     from hitogata.cli_util import refuse_overwrite
 
     out = check_output_path(args.out, (".npz",))

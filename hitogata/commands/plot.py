@@ -18,7 +18,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from bodymodel.fileio import check_output_path
-    from bodymodel.motion_files import load_motion
+    from bodymodel.formats.motion_files import load_motion
     from hitogata.cli_util import refuse_overwrite
     from hitogata.plots import PLOT_SUFFIXES, plot_joint_angles
 

@@ -42,9 +42,9 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from bodymodel.camera import Camera, default_orbit
+    from bodymodel.camera.pinhole import Camera, default_orbit
     from bodymodel.errors import InputError
-    from bodymodel.motion_files import load_motion
+    from bodymodel.formats.motion_files import load_motion
     from hitogata.video import check_video_output, render_motion
 
     orbit = {k: getattr(args, k) for k in ("azimuth", "elevation", "distance", "lookat")}

@@ -76,10 +76,10 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def _load(spec: str, fps: float | None) -> Motion:
     """The motion named on the command line, at ``fps`` if given."""
-    from bodymodel.motion_files import load_motion
+    from bodymodel.formats.motion_files import load_motion
 
     if spec.startswith(PROCEDURAL_PREFIX):
-        from estimation.procedural import procedural
+        from estimation.synthetic.procedural import procedural
 
         name = spec[len(PROCEDURAL_PREFIX) :]
         return procedural(name, **({} if fps is None else {"fps": fps}))
@@ -95,7 +95,7 @@ def _view(args: argparse.Namespace) -> tuple[float, float] | None:
         return None
     if args.camera:
         raise InputError("--camera fixes the camera; leave out --view, --azimuth, --elevation")
-    from estimation.synth import VIEWS
+    from estimation.synthetic.synth import VIEWS
 
     azimuth, elevation = VIEWS[args.view or "three-quarter"]
     if args.azimuth is not None:
@@ -112,9 +112,9 @@ def _view(args: argparse.Namespace) -> tuple[float, float] | None:
 def run(args: argparse.Namespace) -> int:
     import sys
 
-    from bodymodel.camera import Camera
+    from bodymodel.camera.pinhole import Camera
     from bodymodel.variants import mirror, retime, reverse
-    from estimation.synth import framing_camera, synthesise
+    from estimation.synthetic.synth import framing_camera, synthesise
     from hitogata.cli_util import refuse_overwrite
 
     if args.every < 1:

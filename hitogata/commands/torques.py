@@ -34,9 +34,9 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from bodymodel.body import get_body
-    from bodymodel.dynamics import inverse_dynamics, save_torques
+    from bodymodel.dynamics.inverse import inverse_dynamics, save_torques
     from bodymodel.fileio import check_output_path, require_file
-    from bodymodel.motion_files import load_motion
+    from bodymodel.formats.motion_files import load_motion
     from bodymodel.skeleton import JOINT_NAMES, hinge_slice
     from hitogata.cli_util import refuse_overwrite
 

@@ -26,8 +26,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from bodymodel.camera import Camera
-    from bodymodel.motion_files import load_motion
+    from bodymodel.camera.pinhole import Camera
+    from bodymodel.formats.motion_files import load_motion
     from hitogata.viewer import has_display, play
 
     if not has_display():

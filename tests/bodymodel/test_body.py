@@ -8,7 +8,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from bodymodel import anthropometry as anth
+import bodymodel.anthropometry as anth
 from bodymodel.anthropometry import BodyParams
 from bodymodel.body import Body
 from bodymodel.builder import DEFAULT_XML, body_xml

@@ -13,7 +13,7 @@ from scipy.spatial.transform import Rotation
 
 from bodymodel.body import get_body
 from bodymodel.builder import build_spec
-from bodymodel.camera import Camera, look_at_rotation
+from bodymodel.camera.pinhole import Camera, look_at_rotation
 from bodymodel.errors import InputError
 from bodymodel.render import BodyRenderer, add_camera
 from bodymodel.skeleton import HINGE_NAMES, LINK_NAMES

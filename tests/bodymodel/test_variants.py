@@ -10,10 +10,10 @@ from scipy.spatial.transform import Rotation
 
 from bodymodel.body import get_body
 from bodymodel.errors import InputError
+from bodymodel.formats.retarget import import_motion
 from bodymodel.kinematics import JOINT_CENTRE_NAMES, end_points, link_poses
 from bodymodel.motion import Motion
 from bodymodel.ranges import joint_range_deg
-from bodymodel.retarget import import_motion
 from bodymodel.skeleton import HINGE_NAMES, LINK_NAMES
 from bodymodel.variants import mirror, mirror_hinges, retime, reverse
 

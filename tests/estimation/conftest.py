@@ -11,10 +11,10 @@ import pytest
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-from bodymodel.camera import Camera
+from bodymodel.camera.pinhole import Camera
 from bodymodel.poses import load_poses
-from estimation.synth import synthesise, synthetic_walk
-from estimation.video import VideoReader
+from bodymodel.video import VideoReader
+from estimation.synthetic.synth import synthesise, synthetic_walk
 
 
 @pytest.fixture(scope="session")

@@ -7,7 +7,7 @@ import pytest
 
 from bodymodel.errors import InputError
 from estimation.evaluate import evaluate_qpos
-from estimation.synth import synthetic_walk
+from estimation.synthetic.synth import synthetic_walk
 
 
 def test_zero_for_the_truth_and_one_degree_for_a_one_degree_offset() -> None:

@@ -8,8 +8,8 @@ import cv2
 import numpy as np
 import pytest
 
-from bodymodel.camera import Camera
-from estimation.video import write_video
+from bodymodel.camera.pinhole import Camera
+from bodymodel.video import write_video
 from hitogata.cli import main
 
 CALIB = Path(__file__).resolve().parents[1] / "data" / "calibration" / "pose2sim_Calib.toml"

@@ -10,9 +10,9 @@ import pytest
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-from bodymodel.camera import Camera
-from bodymodel.motion_files import save_motion
-from estimation.synth import synthetic_walk
+from bodymodel.camera.pinhole import Camera
+from bodymodel.formats.motion_files import save_motion
+from estimation.synthetic.synth import synthetic_walk
 from hitogata.cli import main
 
 

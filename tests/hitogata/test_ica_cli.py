@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 
 from bodymodel.anthropometry import BodyParams
+from bodymodel.formats.motion_files import load_motion, save_motion
 from bodymodel.motion import Motion
-from bodymodel.motion_files import load_motion, save_motion
 from bodymodel.poses import poses_from_motion, save_poses
 from hitogata.cli import main
 from ica.editing import Gain, edit_motion, isolate

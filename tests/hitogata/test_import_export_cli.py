@@ -11,8 +11,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from bodymodel.exports import load_motion_json
-from bodymodel.motion_files import load_motion
+from bodymodel.formats.exports import load_motion_json
+from bodymodel.formats.motion_files import load_motion
 from bodymodel.skeleton import HINGE_NAMES
 from hitogata.cli import main
 

@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from bodymodel.body import get_body
-from bodymodel.calibration import pick_camera, read_calibration
-from bodymodel.camera import Camera, camera_attitude
+from bodymodel.camera.calibration import pick_camera, read_calibration
+from bodymodel.camera.pinhole import Camera, camera_attitude
 from bodymodel.poses import load_poses, pose_file_height
-from estimation.keyframe_fit import POINT_NAMES, _Points
+from estimation.realvideo.keyframe_fit import POINT_NAMES, _Points
 from hitogata.cli import main
 
 TESTS = Path(__file__).resolve().parents[1]

@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from estimation.landmarks import RGBReader, load_landmarks
-from estimation.video import write_video
+from bodymodel.video import write_video
+from estimation.realvideo.landmarks import RGBReader, load_landmarks
 from hitogata.cli import main
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "video"

@@ -8,8 +8,8 @@ import pytest
 
 from bodymodel.body import get_body
 from bodymodel.errors import InputError
+from bodymodel.formats.motion_files import save_motion
 from bodymodel.motion import Motion
-from bodymodel.motion_files import save_motion
 from bodymodel.skeleton import HINGE_NAMES, JOINT_NAMES
 from hitogata.cli import main
 from hitogata.plots import joint_angle_panels, plot_time_series

@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 
 from bodymodel.body import get_body
-from bodymodel.camera import Camera
-from bodymodel.motion_files import load_motion
+from bodymodel.camera.pinhole import Camera
+from bodymodel.formats.motion_files import load_motion
 from bodymodel.poses import pose_file_height
-from estimation.keyframe_fit import POINT_NAMES, _Points
-from estimation.landmarks import load_landmarks
+from estimation.realvideo.keyframe_fit import POINT_NAMES, _Points
+from estimation.realvideo.landmarks import load_landmarks
 from hitogata.cli import main
 
 TESTS = Path(__file__).resolve().parents[1]

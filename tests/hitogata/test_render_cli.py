@@ -15,9 +15,9 @@ import numpy as np
 import pytest
 
 from bodymodel.body import get_body
-from bodymodel.camera import Camera
+from bodymodel.camera.pinhole import Camera
+from bodymodel.formats.motion_files import save_motion
 from bodymodel.motion import Motion
-from bodymodel.motion_files import save_motion
 from bodymodel.render import BodyRenderer
 from bodymodel.skeleton import HINGE_NAMES
 from hitogata.cli import main

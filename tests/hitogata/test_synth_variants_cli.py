@@ -12,12 +12,12 @@ import pytest
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-from bodymodel.camera import Camera
+from bodymodel.camera.pinhole import Camera
 from bodymodel.fileio import load_npz
-from bodymodel.motion_files import save_motion
+from bodymodel.formats.motion_files import save_motion
 from bodymodel.variants import mirror, retime, reverse
-from estimation.procedural import PROCEDURAL, spin
-from estimation.synth import LIGHTINGS, VIEWS, synthetic_walk
+from estimation.synthetic.procedural import PROCEDURAL, spin
+from estimation.synthetic.synth import LIGHTINGS, VIEWS, synthetic_walk
 from hitogata.cli import main
 from hitogata.commands import synth as synth_command
 

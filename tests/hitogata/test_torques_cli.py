@@ -13,9 +13,9 @@ from scipy.spatial.transform import Rotation
 
 from bodymodel.anthropometry import BodyParams
 from bodymodel.body import get_body
-from bodymodel.dynamics import csv_columns, inverse_dynamics
+from bodymodel.dynamics.inverse import csv_columns, inverse_dynamics
+from bodymodel.formats.motion_files import save_motion
 from bodymodel.motion import Motion
-from bodymodel.motion_files import save_motion
 from bodymodel.skeleton import DOF_NAMES
 from hitogata.cli import main
 

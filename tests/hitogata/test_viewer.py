@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 
 from bodymodel.body import get_body
+from bodymodel.formats.motion_files import save_motion
 from bodymodel.motion import Motion
-from bodymodel.motion_files import save_motion
 from bodymodel.skeleton import HINGE_NAMES
 from hitogata.viewer import (
     KEY_EQUAL,

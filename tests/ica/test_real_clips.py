@@ -11,7 +11,7 @@ from bodymodel.errors import InputError
 from ica.model import MotionICA
 
 retarget = pytest.importorskip(
-    "bodymodel.retarget", reason="needs the mocap importer bodymodel.retarget"
+    "bodymodel.formats.retarget", reason="needs the mocap importer bodymodel.formats.retarget"
 )
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "motions"

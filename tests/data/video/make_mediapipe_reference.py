@@ -1,6 +1,6 @@
 """Make ``pose2sim_cam01_540x960_mediapipe.npz``: the real MediaPipe on the bundled clip.
 
-An independent reference for ``estimation.pose_model``. It needs MediaPipe itself, which
+An independent reference for ``estimation.realvideo.pose_model``. It needs MediaPipe itself, which
 hitogata does not depend on; run it in a throwaway venv (Python 3.11)::
 
     python3 -m venv /tmp/mpref

@@ -1,0 +1,584 @@
+"""Pinhole cameras: intrinsics, pose, projection, JSON files and MuJoCo cameras.
+
+Conventions (OpenCV): the camera frame has x to the right of the image, y down and z
+forward along the optical axis. Pixel ``(u, v)`` is column ``u``, row ``v`` of an image
+array, and **pixel centres are at integer coordinates**: the centre of ``image[v, u]``
+projects to ``(u, v)``, the top-left pixel covers ``[-0.5, 0.5]^2``, and a centred
+principal point is ``((W - 1) / 2, (H - 1) / 2)``.
+
+A camera file is JSON::
+
+    {
+      "format": "hitogata-camera",
+      "width": 640, "height": 480,
+      "fx": 580.0, "fy": 580.0, "cx": 319.5, "cy": 239.5,
+      "position": [3.0, -1.0, 1.2],
+      "look_at": [0.0, 0.0, 0.9],
+      "up": [0.0, 0.0, 1.0]
+    }
+
+- ``width``, ``height``: image size in pixels (integers).
+- ``fx``, ``fy``: focal lengths in pixels; or ``fovy_deg``, the vertical field of view
+  in degrees (square pixels, ``fx = fy``).
+- ``cx``, ``cy``: principal point in pixels (centres at integers, as above); optional
+  with ``fovy_deg`` (default: the image centre).
+- pose: ``position`` (m, world) with ``look_at`` (m, world) and optional ``up`` (default
+  ``[0, 0, 1]``); or ``position`` with ``rotation``, a 3x3 camera-to-world matrix given
+  as three rows, whose columns are the camera x (right), y (down) and z (optical axis)
+  in world coordinates.
+- ``distortion`` (optional): OpenCV lens distortion coefficients ``[k1, k2, p1, p2,
+  k3, ...]`` of the camera that filmed the video (from ``hitogata camera --from``). The
+  camera itself stays the pinhole of the undistorted image: frames and 2D points are
+  undistorted on reading (:mod:`bodymodel.camera.calibration`).
+
+The world is the body's: x forward, y to the body's left, z up, metres.
+
+In MuJoCo a camera looks along its -z axis with y up, so its frame is ours rotated by
+``diag(1, -1, -1)``; intrinsics go through ``cam_resolution``, a nonzero
+``cam_sensorsize`` and ``cam_intrinsic`` (``focal_pixel`` / ``principal_pixel`` in MJCF).
+MuJoCo's principal offset is measured from the principal point to the image centre, and
+its pixel edges lie on integers: ``principal_pixel = [(W - 1) / 2 - cx, (H - 1) / 2 - cy]``
+in our convention (``[W/2 - cx, H/2 - cy]`` with pixel centres at half-integers).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import dataclass, field, replace
+from numbers import Real
+from pathlib import Path
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from bodymodel.errors import InputError
+from bodymodel.fileio import load_json, write_text
+
+FORMAT = "hitogata-camera"
+CAMERA_NAME = "hitogata_cam"
+"""Name of the camera :func:`add_camera` puts in a spec (used by the renderer)."""
+
+# MuJoCo's camera frame (x right, y up, looking along -z) from ours (x right, y down, +z)
+_CV_TO_GL = np.diag([1.0, -1.0, -1.0])
+# sensor size per pixel (m): any nonzero value works, MuJoCo only uses focal / sensor
+_PIXEL_PITCH_M = 1e-5
+_ROT_TOL = 1e-6
+
+
+def _readonly(a: Any, shape: tuple[int, ...]) -> np.ndarray:
+    out = np.array(a, dtype=np.float64, copy=True)
+    if out.shape != shape:
+        raise InputError(f"expected an array of shape {shape}, got {out.shape}")
+    out.setflags(write=False)
+    return out
+
+
+def _unit(v: np.ndarray, what: str) -> np.ndarray:
+    n = float(np.linalg.norm(v))
+    if not n > 1e-12:
+        raise InputError(f"{what} has zero length")
+    return v / n
+
+
+def look_at_rotation(eye: Any, target: Any, up: Any = (0.0, 0.0, 1.0)) -> np.ndarray:
+    """(3, 3) camera-to-world rotation of a camera at ``eye`` looking at ``target``.
+
+    Args:
+        eye: (3,) camera centre (m).
+        target: (3,) point on the optical axis (m).
+        up: (3,) world direction that appears up in the image.
+
+    Raises:
+        InputError: when ``eye == target`` or ``up`` is parallel to the view direction.
+    """
+    eye, target, up = (np.asarray(x, dtype=np.float64).reshape(3) for x in (eye, target, up))
+    z = _unit(target - eye, "the view direction (look_at - position)")
+    x = _unit(np.cross(z, up), "the camera's right axis (up is parallel to the view)")
+    y = np.cross(z, x)  # down in the image
+    return np.column_stack([x, y, z])
+
+
+@dataclass(frozen=True)
+class Camera:
+    """A pinhole camera (OpenCV convention, pixel centres at integer coordinates).
+
+    Attributes:
+        width: image width (pixels).
+        height: image height (pixels).
+        fx: horizontal focal length (pixels).
+        fy: vertical focal length (pixels).
+        cx: principal point column (pixels).
+        cy: principal point row (pixels).
+        rotation: (3, 3) camera-to-world rotation, read-only: its columns are the camera
+            x (right), y (down) and z (optical axis) in world coordinates.
+        position: (3,) camera centre in the world (m), read-only.
+        distortion: OpenCV distortion coefficients of the lens (4, 5, 8, 12 or 14 of
+            them; empty for none). Projection ignores them: it is the pinhole of the
+            undistorted image, which readers make (:mod:`bodymodel.camera.calibration`).
+    """
+
+    width: int
+    height: int
+    fx: float
+    fy: float
+    cx: float
+    cy: float
+    rotation: np.ndarray = field(repr=False)
+    position: np.ndarray
+    distortion: tuple[float, ...] = ()
+
+    def __post_init__(self) -> None:
+        for name in ("width", "height"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not float(v).is_integer() or v < 1:
+                raise InputError(f"camera {name} must be a positive integer, got {v}")
+            object.__setattr__(self, name, int(v))
+        for name in ("fx", "fy", "cx", "cy"):
+            v = float(getattr(self, name))
+            if not math.isfinite(v):
+                raise InputError(f"camera {name} must be finite, got {v}")
+            object.__setattr__(self, name, v)
+        if not (self.fx > 0 and self.fy > 0):
+            raise InputError(f"camera focal lengths must be positive, got {self.fx}, {self.fy}")
+        rot = _readonly(self.rotation, (3, 3))
+        pos = _readonly(self.position, (3,))
+        if not (np.isfinite(rot).all() and np.isfinite(pos).all()):
+            raise InputError("camera rotation and position must be finite")
+        if np.abs(rot.T @ rot - np.eye(3)).max() > _ROT_TOL or np.linalg.det(rot) < 0:
+            raise InputError(
+                "camera rotation must be a proper rotation matrix (orthonormal, det +1)"
+            )
+        object.__setattr__(self, "rotation", rot)
+        object.__setattr__(self, "position", pos)
+        dist = tuple(float(v) for v in self.distortion)
+        if len(dist) not in (0, 4, 5, 8, 12, 14) or not all(math.isfinite(v) for v in dist):
+            raise InputError(
+                f"camera distortion must be 4, 5, 8, 12 or 14 finite numbers, got {dist}"
+            )
+        object.__setattr__(self, "distortion", dist if any(dist) else ())
+
+    # --- construction -------------------------------------------------------------------
+
+    @classmethod
+    def look_at(
+        cls,
+        eye: Any,
+        target: Any,
+        up: Any = (0.0, 0.0, 1.0),
+        width: int = 320,
+        height: int = 240,
+        fovy_deg: float = 45.0,
+        cx: float | None = None,
+        cy: float | None = None,
+    ) -> Camera:
+        """A camera at ``eye`` (m) looking at ``target`` (m), square pixels.
+
+        Args:
+            eye: (3,) camera centre (m).
+            target: (3,) point the optical axis passes through (m).
+            up: (3,) world direction that appears up.
+            width: image width (pixels).
+            height: image height (pixels).
+            fovy_deg: vertical field of view (deg) over the image height.
+            cx: principal point column (pixels); default the image centre ``(W-1)/2``.
+            cy: principal point row (pixels); default ``(H-1)/2``.
+        """
+        f = focal_from_fovy(fovy_deg, height)
+        return cls(
+            width,
+            height,
+            f,
+            f,
+            (width - 1) / 2.0 if cx is None else cx,
+            (height - 1) / 2.0 if cy is None else cy,
+            look_at_rotation(eye, target, up),
+            np.asarray(eye, dtype=np.float64),
+        )
+
+    @classmethod
+    def orbit(
+        cls,
+        azimuth_deg: float,
+        elevation_deg: float,
+        distance_m: float,
+        lookat: Any,
+        width: int = 320,
+        height: int = 240,
+        fovy_deg: float = 45.0,
+    ) -> Camera:
+        """A camera on a sphere around ``lookat``, looking at it, z up.
+
+        Args:
+            azimuth_deg: direction from ``lookat`` to the camera in the ground plane,
+                from +x (in front of a body facing +x) towards +y (its left): 0 is a
+                front view, 90 a view of the left side, -90 of the right side.
+            elevation_deg: angle of the camera above the horizontal through ``lookat``
+                (positive looks down). Note the sign is the opposite of MuJoCo's free
+                camera, whose negative elevation looks down.
+            distance_m: distance from ``lookat`` (m, > 0).
+            lookat: (3,) the point looked at (m).
+            width: image width (pixels).
+            height: image height (pixels).
+            fovy_deg: vertical field of view (deg).
+        """
+        if not (math.isfinite(distance_m) and distance_m > 0):
+            raise InputError(f"orbit distance must be positive, got {distance_m}")
+        if not abs(elevation_deg) < 90.0:
+            raise InputError(f"orbit elevation must be within (-90, 90) deg, got {elevation_deg}")
+        az, el = np.deg2rad(azimuth_deg), np.deg2rad(elevation_deg)
+        target = np.asarray(lookat, dtype=np.float64).reshape(3)
+        offset = distance_m * np.array(
+            [np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)]
+        )
+        return cls.look_at(target + offset, target, (0, 0, 1), width, height, fovy_deg)
+
+    # --- geometry -------------------------------------------------------------------------
+
+    @property
+    def K(self) -> np.ndarray:
+        """(3, 3) intrinsic matrix ``[[fx, 0, cx], [0, fy, cy], [0, 0, 1]]`` (pixels)."""
+        return np.array([[self.fx, 0.0, self.cx], [0.0, self.fy, self.cy], [0.0, 0.0, 1.0]])
+
+    @property
+    def fovy_deg(self) -> float:
+        """Vertical field of view over the image height (deg)."""
+        return float(np.rad2deg(2.0 * np.arctan2(0.5 * self.height, self.fy)))
+
+    @property
+    def size(self) -> tuple[int, int]:
+        """``(width, height)`` in pixels."""
+        return self.width, self.height
+
+    def world_to_camera(self, points: Any) -> np.ndarray:
+        """Points in camera coordinates.
+
+        Args:
+            points: (..., 3) world points (m).
+
+        Returns:
+            (..., 3) the same points in the camera frame (m; x right, y down, z forward).
+        """
+        p = np.asarray(points, dtype=np.float64)
+        return (p - self.position) @ self.rotation
+
+    def camera_to_world(self, points: Any) -> np.ndarray:
+        """(..., 3) world points (m) of (..., 3) points in the camera frame (m)."""
+        return np.asarray(points, dtype=np.float64) @ self.rotation.T + self.position
+
+    def project(self, points: Any) -> tuple[np.ndarray, np.ndarray]:
+        """Project world points to pixels.
+
+        Args:
+            points: (..., 3) world points (m).
+
+        Returns:
+            ``(pixels, depth)``: (..., 2) pixel coordinates ``(u, v)`` (centres at
+            integers) and (...,) depth, the coordinate along the optical axis (m). Points
+            behind the camera (depth <= 0) project to NaN pixels.
+        """
+        pc = self.world_to_camera(points)
+        z = pc[..., 2]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            inv = np.where(z > 0, 1.0 / z, np.nan)
+        uv = np.stack(
+            [self.fx * pc[..., 0] * inv + self.cx, self.fy * pc[..., 1] * inv + self.cy], -1
+        )
+        return uv, z
+
+    def pixel_rays(self, pixels: Any) -> np.ndarray:
+        """(..., 3) world directions through (..., 2) pixels, scaled to unit depth."""
+        uv = np.asarray(pixels, dtype=np.float64)
+        d = np.stack(
+            [
+                (uv[..., 0] - self.cx) / self.fx,
+                (uv[..., 1] - self.cy) / self.fy,
+                np.ones(uv.shape[:-1]),
+            ],
+            -1,
+        )
+        return d @ self.rotation.T
+
+    def scaled(self, factor: float) -> Camera:
+        """The camera of the image resized by ``factor`` (image pyramids, downscaled video).
+
+        Size ``round(W * factor)`` x ``round(H * factor)``; intrinsics follow
+        ``cv2.resize`` (pixel centres at integers, so ``c' = (c + 0.5) * s - 0.5`` with
+        ``s`` the actual size ratio on that axis). Note ``cv2.pyrDown`` samples at even
+        pixels instead (``c' = c / 2``): there, correct by 0.25 px if it matters.
+        """
+        if not (math.isfinite(factor) and factor > 0):
+            raise InputError(f"scale factor must be positive, got {factor}")
+        w = max(1, round(self.width * factor))
+        h = max(1, round(self.height * factor))
+        sx, sy = w / self.width, h / self.height
+        return replace(
+            self,
+            width=w,
+            height=h,
+            fx=self.fx * sx,
+            fy=self.fy * sy,
+            cx=(self.cx + 0.5) * sx - 0.5,
+            cy=(self.cy + 0.5) * sy - 0.5,
+        )
+
+    def with_size(self, width: int, height: int, fovy_deg: float | None = None) -> Camera:
+        """The same pose at another image size, principal point centred.
+
+        The vertical field of view is kept (or set to ``fovy_deg``).
+        """
+        f = focal_from_fovy(self.fovy_deg if fovy_deg is None else fovy_deg, height)
+        return replace(self, width=width, height=height, fx=f, fy=f,
+                       cx=(width - 1) / 2.0, cy=(height - 1) / 2.0)  # fmt: skip
+
+    def translated(self, offset: Any) -> Camera:
+        """The camera moved by (3,) ``offset`` (m), same orientation."""
+        return replace(self, position=self.position + np.asarray(offset, dtype=np.float64))
+
+    # --- MuJoCo ---------------------------------------------------------------------------
+
+    def mujoco_quat(self) -> np.ndarray:
+        """(4,) orientation of the MuJoCo camera (w, x, y, z): ours @ diag(1, -1, -1)."""
+        q = np.empty(4)
+        mujoco.mju_mat2Quat(q, (self.rotation @ _CV_TO_GL).ravel())
+        return q
+
+    def mujoco_intrinsics(self) -> dict[str, np.ndarray]:
+        """MuJoCo's ``resolution``, ``sensor_size`` (m), ``focal_pixel``, ``principal_pixel``."""
+        return {
+            "resolution": np.array([self.width, self.height]),
+            "sensor_size": _PIXEL_PITCH_M * np.array([self.width, self.height], dtype=np.float64),
+            "focal_pixel": np.array([self.fx, self.fy]),
+            # measured from the principal point to the image centre, MuJoCo's pixel edges
+            # on integers (see the module docstring)
+            "principal_pixel": np.array(
+                [(self.width - 1) / 2.0 - self.cx, (self.height - 1) / 2.0 - self.cy]
+            ),
+        }
+
+    def add_to_spec(self, spec: mujoco.MjSpec, name: str = CAMERA_NAME) -> mujoco.MjsCamera:
+        """Add this camera, fixed in the world, to ``spec`` as ``name``."""
+        intr = self.mujoco_intrinsics()
+        cam = spec.worldbody.add_camera(name=name, pos=self.position, quat=self.mujoco_quat())
+        cam.resolution = intr["resolution"]
+        cam.sensor_size = intr["sensor_size"]
+        cam.focal_pixel = intr["focal_pixel"]
+        cam.principal_pixel = intr["principal_pixel"]
+        return cam
+
+    def apply_to_model(self, model: mujoco.MjModel, cam_id: int) -> None:
+        """Write this camera into camera ``cam_id`` of a compiled model (a world camera).
+
+        Sets ``cam_pos``, ``cam_quat``, ``cam_resolution``, ``cam_sensorsize``,
+        ``cam_intrinsic`` (focal and principal in sensor metres) and ``cam_fovy``; run
+        ``mj_kinematics`` / ``mj_forward`` afterwards so that ``data.cam_x*`` follow.
+
+        Raises:
+            InputError: when the image is larger than the model's offscreen buffer.
+        """
+        check_fits(self, model)
+        intr = self.mujoco_intrinsics()
+        pitch = intr["sensor_size"] / intr["resolution"]
+        model.cam_pos[cam_id] = self.position
+        model.cam_quat[cam_id] = self.mujoco_quat()
+        model.cam_resolution[cam_id] = intr["resolution"]
+        model.cam_sensorsize[cam_id] = intr["sensor_size"]
+        model.cam_intrinsic[cam_id] = np.concatenate(
+            [intr["focal_pixel"] * pitch, intr["principal_pixel"] * pitch]
+        )
+        model.cam_fovy[cam_id] = self.fovy_deg
+
+    # --- files ----------------------------------------------------------------------------
+
+    def to_json(self) -> dict[str, Any]:
+        """The camera as a JSON-ready dict (intrinsics, rotation rows, position)."""
+        return {
+            "format": FORMAT,
+            "width": self.width,
+            "height": self.height,
+            "fx": self.fx,
+            "fy": self.fy,
+            "cx": self.cx,
+            "cy": self.cy,
+            "position": self.position.tolist(),
+            "rotation": self.rotation.tolist(),
+            **({"distortion": list(self.distortion)} if self.distortion else {}),
+        }
+
+    @classmethod
+    def from_json(cls, doc: Any, source: str = "camera") -> Camera:
+        """A camera from the dict of a camera file (format in the module docstring).
+
+        Args:
+            doc: the parsed JSON object.
+            source: name used in error messages (the file's path).
+
+        Raises:
+            InputError: naming a missing or non-numeric field.
+        """
+        if not isinstance(doc, dict):
+            raise InputError(f"{source}: a camera must be a JSON object")
+        if "format" in doc and doc["format"] != FORMAT:
+            raise InputError(f"{source}: format is {doc['format']!r}, expected {FORMAT!r}")
+
+        def number(key: str) -> float:
+            if key not in doc:
+                raise InputError(f"{source}: missing field {key!r}")
+            v = doc[key]
+            if isinstance(v, bool) or not isinstance(v, Real) or not math.isfinite(v):
+                raise InputError(f"{source}: field {key!r} must be a finite number, got {v!r}")
+            return float(v)
+
+        def vector(key: str, shape: tuple[int, ...]) -> np.ndarray:
+            if key not in doc:
+                raise InputError(f"{source}: missing field {key!r}")
+            try:
+                a = np.array(doc[key], dtype=np.float64)
+            except (TypeError, ValueError):
+                raise InputError(
+                    f"{source}: field {key!r} must hold numbers, got {doc[key]!r}"
+                ) from None
+            if a.shape != shape or not np.isfinite(a).all():
+                raise InputError(
+                    f"{source}: field {key!r} must be {shape} finite numbers, got {doc[key]!r}"
+                )
+            return a
+
+        width, height = number("width"), number("height")
+        for key, v in (("width", width), ("height", height)):
+            if not (v.is_integer() and v >= 1):
+                raise InputError(f"{source}: field {key!r} must be a positive integer, got {v:g}")
+        w, h = int(width), int(height)
+        if "fx" in doc or "fy" in doc or "fovy_deg" not in doc:
+            fx, fy = number("fx"), number("fy")
+            cx, cy = number("cx"), number("cy")
+        else:
+            fovy = number("fovy_deg")
+            if not 0 < fovy < 180:
+                raise InputError(f"{source}: fovy_deg must be within (0, 180), got {fovy:g}")
+            fx = fy = focal_from_fovy(fovy, h)
+            cx = number("cx") if "cx" in doc else (w - 1) / 2.0
+            cy = number("cy") if "cy" in doc else (h - 1) / 2.0
+        position = vector("position", (3,))
+        try:
+            if "rotation" in doc:
+                rotation = vector("rotation", (3, 3))
+            elif "look_at" in doc:
+                up = vector("up", (3,)) if "up" in doc else np.array([0.0, 0.0, 1.0])
+                rotation = look_at_rotation(position, vector("look_at", (3,)), up)
+            else:
+                raise InputError(f"{source}: missing field 'look_at' (or 'rotation')")
+            dist = ()
+            if "distortion" in doc:
+                d = doc["distortion"]
+                if not isinstance(d, list) or not all(
+                    isinstance(v, Real) and not isinstance(v, bool) for v in d
+                ):
+                    raise InputError(f"field 'distortion' must be a list of numbers, got {d!r}")
+                dist = tuple(float(v) for v in d)
+            return cls(w, h, fx, fy, cx, cy, rotation, position, dist)
+        except InputError as exc:
+            msg = str(exc)
+            raise InputError(msg if msg.startswith(source) else f"{source}: {msg}") from None
+
+    def save(self, path: str | os.PathLike) -> None:
+        """Write the camera as JSON (atomically)."""
+        write_text(path, json.dumps(self.to_json(), indent=2) + "\n")
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> Camera:
+        """Read a camera JSON file.
+
+        Raises:
+            InputError: for a missing file, invalid JSON, or a missing/non-numeric field.
+        """
+        p = Path(path)
+        doc = load_json(p)
+        return cls.from_json(doc, str(p))
+
+
+def camera_attitude(camera: Camera) -> tuple[float, float, float]:
+    """``(height m, pitch deg, roll deg)`` of a camera in a z-up world: pitch is the
+    optical axis above the horizontal, roll the image's x axis above it."""
+    axis, right = camera.rotation[:, 2], camera.rotation[:, 0]
+    pitch = float(np.degrees(np.arcsin(np.clip(axis[2], -1, 1))))
+    roll = float(np.degrees(np.arcsin(np.clip(right[2], -1, 1))))
+    return float(camera.position[2]), pitch, roll
+
+
+def focal_from_fovy(fovy_deg: float, height: int) -> float:
+    """Focal length (pixels) for a vertical field of view (deg) over ``height`` pixels."""
+    if not (math.isfinite(fovy_deg) and 0 < fovy_deg < 180):
+        raise InputError(f"fovy_deg must be within (0, 180), got {fovy_deg}")
+    return 0.5 * height / math.tan(math.radians(fovy_deg) / 2.0)
+
+
+def check_fits(camera: Camera, limit: mujoco.MjModel | tuple[int, int]) -> None:
+    """Check the camera's image fits an offscreen buffer.
+
+    Args:
+        camera: the camera.
+        limit: a model (its ``visual/global`` ``offwidth`` x ``offheight``) or a
+            ``(width, height)`` in pixels.
+
+    Raises:
+        InputError: when the image is wider or taller than the buffer.
+    """
+    if isinstance(limit, tuple):
+        ow, oh = limit
+    else:
+        ow, oh = int(limit.vis.global_.offwidth), int(limit.vis.global_.offheight)
+    if camera.width > ow or camera.height > oh:
+        raise InputError(
+            f"camera image {camera.width}x{camera.height} is larger than the renderer allows "
+            f"({ow}x{oh}, the model's visual/global offwidth x offheight)"
+        )
+
+
+def follow_cameras(camera: Camera, root_pos: Any) -> list[Camera]:
+    """Cameras that follow the pelvis: moved with its horizontal path from frame 0.
+
+    Args:
+        camera: the camera at frame 0.
+        root_pos: (T, 3) root positions (m); only x and y are followed, so the camera
+            does not bob with the body.
+
+    Returns:
+        T cameras, the same orientation, centre displaced by ``root_xy(t) - root_xy(0)``.
+    """
+    r = np.asarray(root_pos, dtype=np.float64).reshape(-1, 3)
+    offsets = np.zeros_like(r)
+    offsets[:, :2] = r[:, :2] - r[0, :2]
+    return [camera.translated(o) for o in offsets]
+
+
+def default_orbit(root_pos: Any, fovy_deg: float = 45.0) -> dict[str, Any]:
+    """Orbit parameters of a three-quarter front-left view that frames a root path.
+
+    Args:
+        root_pos: (T, 3) root positions (m).
+        fovy_deg: vertical field of view (deg).
+
+    Returns:
+        ``azimuth`` (deg), ``elevation`` (deg), ``distance`` (m) and ``lookat`` ((3,), m)
+        for :meth:`Camera.orbit`.
+    """
+    r = np.asarray(root_pos, dtype=np.float64).reshape(-1, 3)
+    lo, hi = r[:, :2].min(0), r[:, :2].max(0)
+    lookat = np.array([(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, 0.85])
+    # a 2.2 m tall box around the body plus its path must fit the vertical field of view
+    need = max(2.2, float(np.linalg.norm(hi - lo)) + 1.0)
+    distance = 0.5 * need / math.tan(math.radians(fovy_deg) / 2) + 0.5
+    return {"azimuth": 35.0, "elevation": 12.0, "distance": distance, "lookat": lookat}
+
+
+def default_camera(
+    root_pos: Any, width: int = 640, height: int = 480, fovy_deg: float = 45.0
+) -> Camera:
+    """The camera of :func:`default_orbit` at the given image size."""
+    o = default_orbit(root_pos, fovy_deg)
+    return Camera.orbit(
+        o["azimuth"], o["elevation"], o["distance"], o["lookat"], width, height, fovy_deg
+    )

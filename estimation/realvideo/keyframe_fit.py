@@ -1,0 +1,400 @@
+"""Keyframe poses from 2D body landmarks: the 30-DOF body fitted to a pose model's points.
+
+A real video comes with no keyframes. At each chosen frame this module fits the body's
+pose (root position and orientation, 30 hinge angles) to the 2D landmarks of a pose
+model (MediaPipe's 33, see :data:`BODY_POINTS` for the ones used) seen through a known
+camera, by robust least squares (``scipy.optimize.least_squares``, ``soft_l1`` loss):
+
+- **Reprojection**: each body point projected through the camera against its landmark,
+  in units of ``sigma_px`` scaled with the person's size in the image, weighted by the
+  square root of the landmark's confidence; landmarks below ``min_confidence`` are left
+  out.
+- **3D landmarks** (when the model gives them, in metres in the camera's axes, like
+  MediaPipe's world landmarks): the direction of each bone (upper arm, forearm, thigh,
+  shank, shoulder and hip lines, the trunk) in the camera frame is pulled towards the
+  model's, with weight ``direction_weight``. One camera sees no depth; these directions
+  tell a knee bent towards the camera from one bent away.
+- **Joint ranges** are bounds (:mod:`bodymodel.ranges`); a weak pull towards the rest
+  pose (``rest_weight`` per radian) settles what neither term sees (the axial twist of
+  a limb whose ends are both landmarks).
+- **Stature**: the body is built for the subject's height (``--height``); with a
+  calibrated camera its size in the image gives its depth.
+
+The start: the pelvis is placed on the ray through the mid-hip landmark at the depth
+at which the trunk (mid-hip to mid-shoulder) has its image length, facing as the 3D
+landmarks' hip and shoulder lines say (or, without them, towards the camera and away
+from it, the better fit kept); the root is fitted first from the trunk's points, then
+everything together.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+from scipy.optimize import least_squares
+from scipy.spatial.transform import Rotation
+
+from bodymodel.body import Body
+from bodymodel.camera.pinhole import Camera
+from bodymodel.errors import InputError
+from bodymodel.ranges import joint_range_deg
+from bodymodel.skeleton import HINGE_NAMES, LINK_NAMES, NQ
+
+N_LANDMARKS = 33
+"""MediaPipe's pose landmarks (BlazePose topology)."""
+
+BODY_POINTS: dict[str, tuple[tuple[int, ...], str, float]] = {
+    # name: (landmark indices averaged, link, position along the link's z as a share of
+    # its length: 0 is the joint at its top, -1 its far end; +share for the head)
+    "head": ((7, 8), "head", 0.6),  # the ears' midpoint
+    "shoulder_l": ((11,), "upper_arm_l", 0.0),
+    "shoulder_r": ((12,), "upper_arm_r", 0.0),
+    "elbow_l": ((13,), "forearm_l", 0.0),
+    "elbow_r": ((14,), "forearm_r", 0.0),
+    "wrist_l": ((15,), "forearm_l", -1.0),
+    "wrist_r": ((16,), "forearm_r", -1.0),
+    "hip_l": ((23,), "thigh_l", 0.0),
+    "hip_r": ((24,), "thigh_r", 0.0),
+    "knee_l": ((25,), "shank_l", 0.0),
+    "knee_r": ((26,), "shank_r", 0.0),
+    "ankle_l": ((27,), "shank_l", -1.0),
+    "ankle_r": ((28,), "shank_r", -1.0),
+}
+"""The body points fitted, each to the mean of one or two landmarks."""
+
+POINT_NAMES: tuple[str, ...] = tuple(BODY_POINTS)
+
+FITTED_KEY_WEIGHT = 0.5
+"""The ``weight`` ``hitogata keyframes`` writes for a fitted pose: the estimate treats
+it as a start a few degrees off (free, held by a prior of ``key_sigma_deg / 0.5``, 6
+degrees), not as an animator's exact pose (weight 1). Chosen on Pose2Sim's cam01."""
+_TRUNK = ("shoulder_l", "shoulder_r", "hip_l", "hip_r")
+BONES: tuple[tuple[str, str], ...] = (
+    ("shoulder_l", "elbow_l"), ("elbow_l", "wrist_l"), ("shoulder_r", "elbow_r"),
+    ("elbow_r", "wrist_r"), ("hip_l", "knee_l"), ("knee_l", "ankle_l"), ("hip_r", "knee_r"),
+    ("knee_r", "ankle_r"), ("shoulder_r", "shoulder_l"), ("hip_r", "hip_l"),
+    ("hip_l", "shoulder_l"), ("hip_r", "shoulder_r"),
+)  # fmt: skip
+"""Point pairs whose directions the 3D landmarks constrain (the last four: the trunk)."""
+
+_LINK_LENGTH = {"head": "head", "upper_arm_l": "upper_arm", "upper_arm_r": "upper_arm",
+                "forearm_l": "forearm", "forearm_r": "forearm", "thigh_l": "thigh",
+                "thigh_r": "thigh", "shank_l": "shank", "shank_r": "shank"}  # fmt: skip
+
+
+@dataclass(frozen=True)
+class FitSettings:
+    """How the body is fitted to landmarks.
+
+    Attributes:
+        sigma_px: reprojection scale as a share of the person's image height (the
+            spread of the landmarks): 0.01 means 1 % of the person is one unit.
+        min_confidence: landmarks with less confidence are not used.
+        direction_weight: weight of the 3D landmarks' bone directions (per unit vector
+            difference, against reprojection units).
+        rest_weight: pull of every hinge towards 0 (per radian).
+        robust_scale: where the ``soft_l1`` loss turns from quadratic to linear
+            (residual units): a landmark off by more counts less.
+        max_nfev: iterations of the least squares per stage (each also estimates the
+            Jacobian by differences: one evaluation per parameter).
+    """
+
+    sigma_px: float = 0.01
+    min_confidence: float = 0.3
+    direction_weight: float = 10.0
+    rest_weight: float = 0.05
+    robust_scale: float = 3.0
+    max_nfev: int = 100
+
+    def __post_init__(self) -> None:
+        for name in ("sigma_px", "robust_scale"):
+            if not getattr(self, name) > 0:
+                raise InputError(f"{name} must be > 0, got {getattr(self, name)}")
+        for name in ("min_confidence", "direction_weight", "rest_weight"):
+            if not getattr(self, name) >= 0:
+                raise InputError(f"{name} must be >= 0, got {getattr(self, name)}")
+
+
+@dataclass(frozen=True)
+class FitResult:
+    """Body poses fitted to landmarks.
+
+    Attributes:
+        qpos: (K, 37) poses, one per fitted frame.
+        reprojection_px: (K,) median distance (pixels) between the projected body
+            points and their landmarks (those used).
+        points_px: (K, 13, 2) the body points projected (pixels, ``POINT_NAMES``).
+        used: (K, 13) bool, which landmarks took part.
+        cost: (K,) final cost of each fit.
+    """
+
+    qpos: np.ndarray
+    reprojection_px: np.ndarray
+    points_px: np.ndarray
+    used: np.ndarray
+    cost: np.ndarray
+
+
+def landmark_targets(landmarks: np.ndarray, confidence: np.ndarray
+                     ) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """Per body point the landmark target and its confidence.
+
+    Args:
+        landmarks: (..., 33, D) landmark coordinates (pixels, or metres for 3D ones).
+        confidence: (..., 33) their confidence in [0, 1] (NaN landmarks count 0).
+
+    Returns:
+        ``(targets, conf)``: (..., 13, D) means of each point's landmarks and (..., 13)
+        the least confidence among them.
+    """
+    lm = np.asarray(landmarks, dtype=np.float64)
+    c = np.nan_to_num(np.asarray(confidence, dtype=np.float64), nan=0.0)
+    if lm.shape[-2] != N_LANDMARKS or c.shape != lm.shape[:-1]:
+        raise InputError(f"landmarks must be (..., {N_LANDMARKS}, D) with confidence (..., "
+                         f"{N_LANDMARKS}), got {lm.shape} and {c.shape}")  # fmt: skip
+    targets = np.stack([lm[..., list(idx), :].mean(-2) for idx, _, _ in BODY_POINTS.values()], -2)
+    conf = np.stack([c[..., list(idx)].min(-1) for idx, _, _ in BODY_POINTS.values()], -1)
+    conf = np.where(np.isfinite(targets).all(-1), conf, 0.0)
+    return targets, conf
+
+
+def bone_directions(world: np.ndarray, conf: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Unit directions of ``BONES`` from 3D landmarks and their weights.
+
+    Args:
+        world: (..., 33, 3) the model's 3D landmarks (m, camera axes; NaN where missing).
+        conf: (..., 13) the body points' confidences (0: not used).
+
+    Returns:
+        ``(directions, weight)``: (..., B, 3) unit vectors (0 where missing) and (..., B)
+        the square root of the least confidence of each bone's two ends (0 where missing).
+    """
+    pts, _ = landmark_targets(world, np.ones(np.shape(world)[:-1]))
+    a = np.array([POINT_NAMES.index(i) for i, _ in BONES])
+    b = np.array([POINT_NAMES.index(j) for _, j in BONES])
+    vec = pts[..., b, :] - pts[..., a, :]
+    norm = np.linalg.norm(vec, axis=-1, keepdims=True)
+    ok = np.isfinite(vec).all(-1) & (norm[..., 0] > 1e-6)
+    dirs = np.where(ok[..., None], vec / np.where(ok[..., None], norm, 1.0), 0.0)
+    c = np.asarray(conf, dtype=np.float64)
+    weight = np.where(ok, np.sqrt(np.minimum(c[..., a], c[..., b])), 0.0)
+    return dirs, weight
+
+
+def point_offsets(body: Body) -> tuple[np.ndarray, np.ndarray]:
+    """Where the body points sit: ``(links, offsets)``, (13,) each.
+
+    ``links`` are indices into ``LINK_NAMES`` of the link carrying each point of
+    ``POINT_NAMES`` and ``offsets`` the point's position along that link's z axis from
+    its origin (m): 0 at the joint, minus the length at a limb's far end.
+    """
+    g = body.geometry
+    links = np.array([LINK_NAMES.index(link) for _, link, _ in BODY_POINTS.values()])
+    offsets = np.array([share * getattr(g, _LINK_LENGTH[link]) if share else 0.0
+                        for _, link, share in BODY_POINTS.values()])  # fmt: skip
+    return links, offsets
+
+
+class _Points:
+    """World positions of the body points for one pose (one MjData, reused)."""
+
+    def __init__(self, body: Body) -> None:
+        self.body = body
+        self.data = mujoco.MjData(body.model)
+        links, self.offset = point_offsets(body)
+        self.ids = np.array([body.link_ids[LINK_NAMES[i]] for i in links])
+
+    def __call__(self, qpos: np.ndarray) -> np.ndarray:
+        """(13, 3) world positions (m) of ``POINT_NAMES`` at a (37,) pose."""
+        self.data.qpos[:] = qpos
+        mujoco.mj_kinematics(self.body.model, self.data)
+        pos = self.data.xpos[self.ids]
+        z = self.data.xmat[self.ids].reshape(-1, 3, 3)[:, :, 2]
+        return pos + self.offset[:, None] * z
+
+
+def body_points(body: Body, qpos: np.ndarray) -> np.ndarray:
+    """(K, 13, 3) world positions (m) of ``POINT_NAMES`` at (K, 37) poses (or one (37,))."""
+    pts = _Points(body)
+    return np.stack([pts(q) for q in np.atleast_2d(qpos)])
+
+
+def _hinge_bounds() -> tuple[np.ndarray, np.ndarray]:
+    r = np.radians([joint_range_deg(h) for h in HINGE_NAMES])
+    return r[:, 0], r[:, 1]
+
+
+def _start_root(camera: Camera, body: Body, targets: np.ndarray, world: np.ndarray | None,
+                flip: bool) -> np.ndarray:  # fmt: skip
+    """(37,) a first pose: the pelvis on the mid-hip ray, facing as the trunk says.
+
+    ``targets``: (13, 2) pixels of the body points; ``world``: (13, 3) their 3D
+    landmarks (m, camera axes) or None.
+    """
+    idx = {n: i for i, n in enumerate(POINT_NAMES)}
+    hips = targets[[idx["hip_l"], idx["hip_r"]]].mean(0)
+    shoulders = targets[[idx["shoulder_l"], idx["shoulder_r"]]].mean(0)
+    trunk_px = float(np.linalg.norm(shoulders - hips))
+    g = body.geometry
+    trunk_m = g.pelvis + g.torso
+    depth = camera.fx * trunk_m / max(trunk_px, 1.0)
+    ray = camera.pixel_rays(hips)
+    centre = camera.position + depth * ray
+    if world is not None and np.isfinite(world[[idx["hip_l"], idx["hip_r"]]]).all():
+        w = world @ camera.rotation.T  # camera axes to world axes
+        left = w[idx["hip_l"]] - w[idx["hip_r"]] + w[idx["shoulder_l"]] - w[idx["shoulder_r"]]
+        up = w[idx["shoulder_l"]] + w[idx["shoulder_r"]] - w[idx["hip_l"]] - w[idx["hip_r"]]
+    else:
+        # from the image: up is from hips to shoulders, left points across the camera
+        up = camera.pixel_rays(shoulders) - camera.pixel_rays(hips)
+        up = -up if up @ np.array([0.0, 0.0, 1.0]) < 0 else up
+        left = np.cross(up, camera.rotation[:, 2])  # facing the camera
+        if flip:
+            left = -left
+    up = up / max(np.linalg.norm(up), 1e-9)
+    left = left - (left @ up) * up
+    left = left / max(np.linalg.norm(left), 1e-9)
+    fwd = np.cross(left, up)
+    q = body.standing_qpos().copy()
+    q[3:7] = Rotation.from_matrix(np.column_stack([fwd, left, up])).as_quat(scalar_first=True)
+    # the pelvis origin is the hip line's centre: the joints lie a little below it
+    q[0:3] = centre
+    pts = _Points(body)(q)
+    q[0:3] += centre - pts[[idx["hip_l"], idx["hip_r"]]].mean(0)
+    return q
+
+
+def fit_pose(body: Body, camera: Camera, landmarks: np.ndarray, confidence: np.ndarray,
+             world: np.ndarray | None = None, settings: FitSettings | None = None,
+             start: np.ndarray | None = None) -> tuple[np.ndarray, float, np.ndarray]:  # fmt: skip
+    """Fit one pose to one frame's landmarks.
+
+    Args:
+        body: the subject's body (its stature sets the scale).
+        camera: the (undistorted) camera of the landmarks' pixels.
+        landmarks: (33, 2) landmark pixels (NaN: missing).
+        confidence: (33,) their confidence in [0, 1].
+        world: (33, 3) the model's 3D landmarks (m, camera axes, any origin), or None.
+        settings: the fit's weights.
+        start: (37,) a pose to start from (otherwise from the trunk, see the module).
+
+    Returns:
+        ``(qpos, cost, used)``: the (37,) pose, the final cost and (13,) the landmarks
+        used.
+
+    Raises:
+        InputError: when fewer than the four trunk landmarks and six points in all are
+            confident enough.
+    """
+    s = settings or FitSettings()
+    targets, conf = landmark_targets(landmarks, confidence)
+    used = conf >= s.min_confidence
+    trunk = np.array([n in _TRUNK for n in POINT_NAMES])
+    if used.sum() < 6 or not used[trunk].all():
+        raise InputError(f"too few confident landmarks to fit a pose ({int(used.sum())} of "
+                         f"{len(used)} body points, the shoulders and hips needed)")  # fmt: skip
+    spread = np.ptp(targets[used], axis=0).max()
+    scale = 1.0 / (s.sigma_px * max(spread, 10.0))
+    wts = np.sqrt(conf) * used
+    dirs, dir_w, wt = None, None, None
+    if world is not None:
+        wt, wc = landmark_targets(world, confidence)
+        dirs, dir_w = bone_directions(world, wc)
+        dir_w = s.direction_weight * dir_w
+    points = _Points(body)
+    lo_h, hi_h = _hinge_bounds()
+    pair = np.array([[POINT_NAMES.index(a), POINT_NAMES.index(b)] for a, b in BONES])
+    trunk_bone = np.isin(pair, np.flatnonzero(trunk)).all(1)
+
+    def residuals(x: np.ndarray, base: np.ndarray, root_only: bool) -> np.ndarray:
+        q = base.copy()
+        q[0:3] = x[0:3]
+        q[3:7] = (Rotation.from_quat(base[3:7], scalar_first=True)
+                  * Rotation.from_rotvec(x[3:6])).as_quat(scalar_first=True)  # fmt: skip
+        if not root_only:
+            q[7:] = x[6:]
+        p = points(q)
+        uv, depth = camera.project(p)
+        r = np.nan_to_num(uv - targets, nan=0.0) * (wts * scale)[:, None]
+        if root_only:
+            r = r * trunk[:, None]
+        out = [r.ravel(), 10.0 * np.maximum(0.0, 0.2 - depth)]  # in front of the camera
+        if dirs is not None:
+            v = (p[pair[:, 1]] - p[pair[:, 0]]) @ camera.rotation  # world to camera axes
+            v /= np.maximum(np.linalg.norm(v, axis=1, keepdims=True), 1e-9)
+            use = dir_w * trunk_bone if root_only else dir_w
+            out.append(((v - dirs) * use[:, None]).ravel())
+        if not root_only:
+            out.append(s.rest_weight * x[6:])
+        return np.concatenate(out)
+
+    def solve(base: np.ndarray, root_only: bool) -> tuple[np.ndarray, float]:
+        x0 = np.concatenate([base[0:3], np.zeros(3)] + ([] if root_only else [base[7:]]))
+        lo = np.concatenate([np.full(6, -np.inf)] + ([] if root_only else [lo_h]))
+        hi = np.concatenate([np.full(6, np.inf)] + ([] if root_only else [hi_h]))
+        x0 = np.clip(x0, lo + 1e-9, hi - 1e-9)
+        sol = least_squares(residuals, x0, bounds=(lo, hi), args=(base, root_only),
+                            loss="soft_l1", f_scale=s.robust_scale, x_scale="jac",
+                            max_nfev=s.max_nfev)  # fmt: skip
+        q = base.copy()
+        q[0:3] = sol.x[0:3]
+        q[3:7] = (Rotation.from_quat(base[3:7], scalar_first=True)
+                  * Rotation.from_rotvec(sol.x[3:6])).as_quat(scalar_first=True)  # fmt: skip
+        if not root_only:
+            q[7:] = sol.x[6:]
+        return q, float(sol.cost)
+
+    if start is not None:
+        starts = [np.asarray(start, dtype=np.float64)]
+    else:
+        flips = (False,) if world is not None else (False, True)
+        starts = [solve(_start_root(camera, body, targets, wt, f), True)[0] for f in flips]
+    best = min((solve(q, False) for q in starts), key=lambda r: r[1])
+    return best[0], best[1], used
+
+
+def fit_keyframes(body: Body, camera: Camera, landmarks: np.ndarray, confidence: np.ndarray,
+                  world: np.ndarray | None = None, settings: FitSettings | None = None
+                  ) -> FitResult:  # fmt: skip
+    """Fit the body at every given frame, each on its own.
+
+    The previous keyframe's pose as a second start (the better cost kept) was tried on
+    the Pose2Sim views, keyframes every 5 frames: it lowered the summed cost by 13-50 %
+    but moved PA-MPJPE at the keyframes from 67.4 to 67.1 mm (cam01), 84.8 to 81.7
+    (cam02) and 81.1 to 84.5 (cam03): from one view a lower cost is not a truer depth,
+    so each frame keeps its own start.
+
+    Args:
+        body: the subject's body.
+        camera: the camera of the landmark pixels (undistorted).
+        landmarks: (K, 33, 2) landmark pixels.
+        confidence: (K, 33) their confidence.
+        world: (K, 33, 3) the model's 3D landmarks (m, camera axes) or None.
+        settings: the fit's weights.
+
+    Returns:
+        The poses and how well they reproject.
+    """
+    lm = np.asarray(landmarks, dtype=np.float64)
+    if lm.ndim != 3 or lm.shape[1:] != (N_LANDMARKS, 2):
+        raise InputError(f"landmarks must be (K, {N_LANDMARKS}, 2), got {lm.shape}")
+    k = len(lm)
+    qpos = np.empty((k, NQ))
+    cost = np.empty(k)
+    used = np.zeros((k, len(POINT_NAMES)), bool)
+    for i in range(k):
+        w = None if world is None else world[i]
+        qpos[i], cost[i], used[i] = fit_pose(body, camera, lm[i], confidence[i], w, settings)
+    points = _Points(body)
+    proj = np.stack([camera.project(points(q))[0] for q in qpos])
+    targets, _ = landmark_targets(lm, confidence)
+    err = np.linalg.norm(proj - targets, axis=-1)
+    rep = np.array([np.median(e[u]) for e, u in zip(err, used)])
+    return FitResult(qpos, rep, proj, used, cost)
+
+
+__all__ = ["BODY_POINTS", "LINK_NAMES", "POINT_NAMES", "FitResult", "FitSettings",
+           "body_points", "bone_directions", "fit_keyframes", "fit_pose", "landmark_targets",
+           "point_offsets"]  # fmt: skip

@@ -1,0 +1,421 @@
+"""The hierarchical optimiser (【0014】, eq. 15): level by level, link by link.
+
+Starting from the Hermite spline through the keyframes (subdivided by de Casteljau so
+that knots lie at most ``knot_step`` frames apart), each link's control values are
+moved to minimise its objective while the lower levels stay fixed: level 0 (pelvis,
+the six root channels), level 1 (torso, thighs), level 2 (head, upper arms, shanks),
+level 3 (forearms). Without landmarks, the links in ``spline_links`` (by default the
+torso and the head) keep their spline: on the clips that chose the defaults their
+refinement was worse than the spline (the torso's bend and the head's turn change a
+320x240 image too little), and on the held-out clips it was too. With landmarks,
+``landmark_spline_links`` (none by default) do.
+
+- The pelvis is fitted from the trunk's surface (pelvis, torso, head): the limbs are
+  still at the spline then and would drag it.
+- Any other link is fitted from its own surface. Its children are still at the spline
+  when it is solved (a shank can be 60 degrees off there), so their surfaces would drag
+  it: on the walk benchmark (keyframes every 15, 3 deg noise) fitting from the subtree
+  gave 3.83 deg against 3.43 from the link's own surface (``subtree`` and
+  ``joint_children`` bring the older behaviour back).
+
+Per link the objective is a sum of squared residuals (see :mod:`estimation.refine.terms.costs`):
+
+- luminance (``beta``): per-sample intensity differences (``pixel``, against the
+  bracketing keyframes by default; with ``shading``, of albedo, the intensity over the
+  scene's shading fitted at the keyframes, where that fit predicts the change between
+  them: :mod:`estimation.refine.terms.shading`) or differences of region means (``region``),
+  weighted by each link's visible fraction, normalised by their value at the start,
+  through a robust (pseudo-Huber) loss at ``luminance_robust`` robust standard
+  deviations of the start's residuals;
+- torque (``alpha``): the joint torques per frame (eq. 13), normalised likewise; zero
+  in the ``luminance`` method, absent for the pelvis with ``fixed_base``;
+- silhouette: samples that fall off the person's silhouette (the video minus its median
+  frame) or out of the image pay their distance to it (capped at 5 pixels);
+- cover (``cover``, :mod:`estimation.refine.terms.cover`): the silhouette's other side, the
+  person's pixels near the link that no other link covers pay their distance to the
+  body's image (capped likewise);
+- prior towards the spline, per degree of freedom, weighted by how little the image
+  constrains it (:mod:`estimation.refine.terms.prior`); without landmarks, the hinges with at most
+  ``held_range_deg`` (80) degrees of range (the knees' and elbows' sideways tilts, the
+  knees' twists, the hips' abduction) keep their spline: they are left out of the solve;
+- root depth: the pelvis' motion along the optical axis (which one camera hardly sees)
+  is tied to the spline's.
+
+Each solve starts with a coarse search (:mod:`estimation.refine.search`): shifts of the
+flexion channel (of the root's position and rotation) are scored frame by frame, a
+smooth path through the scores is found by dynamic programming (Viterbi), and the
+spline is fitted to it. The local solve is then ``scipy``'s ``least_squares`` (default)
+or ``nlopt``'s BOBYQA (:mod:`estimation.refine.link_problem`); either way a link's result is
+kept only if its objective is not above its start, so the optimiser never makes it
+worse.
+
+Depth and masks are rendered once per level (:class:`~estimation.refine.occlusion.DepthCache`
+re-renders only frames whose pose moved by more than ``move_px`` pixels); visibility is
+fixed during one link's solve.
+
+The self-check (:mod:`estimation.refine.self_check`, on by default) runs the same pass twice
+more, each time without half of the inner keyframes, and measures spline and
+refinement at the held-out ones; the result then takes, hinge by hinge, the refinement
+or the spline, whichever did better there (:func:`blend_links`), and keeps the spline
+everywhere when those choices, scored cross-fitted, do not beat it (the veto).
+
+The modules, in the order they depend on each other: :mod:`estimation.refine.settings`
+(settings and result types) <- :mod:`estimation.refine.terms.prior`, :mod:`estimation.refine.search`,
+:mod:`estimation.refine.video_terms` <- :mod:`estimation.refine.link_problem` <- this driver (with
+:mod:`estimation.refine.self_check`), which re-exports the names that used to live here.
+"""
+
+from __future__ import annotations
+
+import copy
+import os
+import sys
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from bodymodel.body import Body
+from bodymodel.camera.pinhole import Camera
+from bodymodel.errors import InputError
+from bodymodel.render import BodyRenderer
+from bodymodel.skeleton import LINK_NAMES, links_at_level
+from estimation.refine.link_problem import LinkProblem
+from estimation.refine.occlusion import DepthCache
+from estimation.refine.search import smooth_path
+from estimation.refine.self_check import (
+    LinkTrust,
+    SelfCheck,
+    choose_weight,
+    held_out_folds,
+    hinge_abs_deg,
+    trust_units,
+    unit_channels,
+    unit_sq_errors,
+    vetoed,
+)
+from estimation.refine.settings import (
+    METHODS,
+    OPTIMIZERS,
+    EstimateResult,
+    EstimateSettings,
+    LinkReport,
+)
+from estimation.refine.splines import MotionSpline
+from estimation.refine.terms.landmark import LandmarkTargets
+from estimation.refine.terms.shading import MIN_EXPLAINED, Shading
+from estimation.refine.video_terms import VideoTerms
+
+__all__ = [
+    "METHODS",
+    "OPTIMIZERS",
+    "EstimateResult",
+    "EstimateSettings",
+    "LinkProblem",
+    "LinkReport",
+    "VideoTerms",
+    "estimate_motion",
+    "refine_from",
+    "smooth_path",
+]
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+
+@dataclass
+class _Run:
+    """One estimate in progress: its keyframes, its spline, its own depth cache.
+
+    The real run uses every keyframe; a self-check fold leaves some out and measures
+    itself at them (``held``: frame numbers, ``held_qpos``: (n, 37) their poses).
+    """
+
+    keys: np.ndarray
+    ms0: MotionSpline
+    ms: MotionSpline
+    terms: VideoTerms
+    held: np.ndarray
+    held_qpos: np.ndarray
+    seconds: float = 0.0
+    key_weights: np.ndarray | None = None
+    shading: Shading | None = None  # the shading fitted at its keyframes, used or not
+
+
+def _new_run(terms: VideoTerms, renderer: BodyRenderer, s: EstimateSettings, keys: np.ndarray,
+             key_qpos: np.ndarray, held: np.ndarray | None = None,
+             key_weights: np.ndarray | None = None) -> _Run:  # fmt: skip
+    keep = np.ones(len(keys), bool)
+    if held is not None:
+        keep[held] = False
+    ms0 = MotionSpline.from_keyframes(keys[keep], key_qpos[keep]).subdivide_every(s.knot_step)
+    t = copy.copy(terms)  # the frames are shared, the depth of the estimate is not
+    t.cache = DepthCache(renderer, terms.body, s.move_px)
+    kw = None if key_weights is None else key_weights[keep]
+    return _Run(keys[keep], ms0, ms0, t, keys[~keep], key_qpos[~keep], key_weights=kw)
+
+
+def _solve_link(run: _Run, s: EstimateSettings, li: int, fps: float
+                ) -> tuple[LinkProblem, np.ndarray, float, float, int]:  # fmt: skip
+    """Solve one link in one run: ``(problem, solution x, cost before, cost after, evaluations)``."""
+    prob = LinkProblem(run.terms, s, run.ms, run.ms0, li, run.keys, fps,
+                       key_weights=run.key_weights)  # fmt: skip
+    start_x, n_coarse = None, 0
+    if s.coarse_blur_px > 0:
+        # coarse to fine: a blurred image first widens the basin of attraction (a shank
+        # can be 10 pixels off the spline)
+        coarse = LinkProblem(run.terms, s, run.ms, run.ms0, li, run.keys, fps, coarse=True,
+                             key_weights=run.key_weights)  # fmt: skip
+        start_x, _, _, n_coarse = coarse.solve()
+    x, c0, c1, nfev = prob.solve(start_x)
+    return prob, x, c0, c1, nfev + n_coarse
+
+
+def _refine(run: _Run, s: EstimateSettings, fps: float, reports: list[LinkReport] | None = None,
+            progress: bool = False) -> None:  # fmt: skip
+    """The patent's pass: level by level, link by link, each fitted with the levels below fixed."""
+    t_run = time.perf_counter()
+    frames = np.arange(round(float(run.ms.spline.knots[-1])) + 1)
+    kept = s.spline_links
+    if s.shading:  # from the keyframes' images at their poses (exact in the spline)
+        run.terms.cache.update(run.ms.qpos(frames))
+        run.shading = run.terms.fit_shading(run.keys, run.ms.qpos(run.keys), s)
+        if progress:
+            print(shading_line(run.shading), file=sys.stderr)
+    for p in range(s.passes):
+        for level in range(4):
+            run.terms.cache.update(run.ms.qpos(frames))
+            for name in links_at_level(level):
+                if name in kept:
+                    continue  # keeps its spline
+                t0 = time.perf_counter()
+                li = LINK_NAMES.index(name)
+                prob, x, c0, c1, nfev = _solve_link(run, s, li, fps)
+                run.ms = prob.updated(x)
+                if reports is None:
+                    continue  # a self-check fold: no report, so no terms to score
+                rep = LinkReport(level, name, c0, c1, nfev, time.perf_counter() - t0, len(x),
+                                 prob.terms(prob.x0), prob.terms(x))  # fmt: skip
+                reports.append(rep)
+                if progress:
+                    print(f"pass {p + 1} level {level} {name:12s} cost {c0:.4g} -> {c1:.4g} "
+                          f"({nfev} evals, {rep.seconds:.1f} s)", file=sys.stderr)  # fmt: skip
+    run.seconds += time.perf_counter() - t_run
+
+
+def refine_from(body: Body, camera: Camera, frames: np.ndarray, key_frames: np.ndarray,
+                key_qpos: np.ndarray, start: MotionSpline, fps: float,
+                settings: EstimateSettings | None = None) -> MotionSpline:  # fmt: skip
+    """The patent's level-by-level pass from a start of the caller's, without the self-check.
+
+    For measurements that ask where the objective takes a motion that starts elsewhere
+    than at the spline (``benchmarks/start_at_truth.py`` starts it at the truth). The
+    prior still pulls towards the spline through the keyframes, as in
+    :func:`estimate_motion`.
+
+    Args:
+        body, camera, frames, key_frames, key_qpos, fps: as :func:`estimate_motion`.
+        start: the first guess: a spline on the knots of the spline through the
+            keyframes subdivided every ``settings.knot_step`` frames
+            (``MotionSpline.from_keyframes(key_frames, key_qpos).subdivide_every(...)``).
+        settings: how (defaults: the patent method, scipy); ``self_check`` is ignored.
+
+    Returns:
+        The refined spline.
+    """
+    s = settings or EstimateSettings()
+    keys = np.asarray(key_frames, dtype=np.int64)
+    key_qpos = np.asarray(key_qpos, dtype=np.float64)
+    with BodyRenderer(body, camera, fast=True) as renderer:
+        run = _new_run(VideoTerms(body, camera, frames, s, renderer), renderer, s, keys, key_qpos)
+        if not np.array_equal(np.asarray(start.spline.knots), np.asarray(run.ms0.spline.knots)):
+            raise InputError("the start must have the knots of the spline through the keyframes")
+        run.ms = start
+        _refine(run, s, fps)
+    return run.ms
+
+
+def blend_links(start: MotionSpline, refined: MotionSpline, weights: dict[str, float]
+                ) -> MotionSpline:  # fmt: skip
+    """Each link's (or hinge's) channels moved from ``start`` towards ``refined`` by its weight.
+
+    Args:
+        start: the spline estimate.
+        refined: the refinement of it (the same knots and base orientation).
+        weights: link or hinge name -> weight (0: the start, 1: the refinement); what
+            is not named takes the refinement.
+
+    Returns:
+        The blended motion spline: the curves are linear in their control values, so a
+        blend of control values is the blend of the curves (of the root's rotation
+        correction too: both lie on the same base orientation).
+    """
+    c0 = np.asarray(start.spline.control)
+    c = np.array(refined.spline.control)
+    for name, w in weights.items():
+        sl = unit_channels(name)
+        c[:, sl] = c0[:, sl] + w * (c[:, sl] - c0[:, sl])
+    return refined.with_spline(refined.spline.with_control(c))
+
+
+def _self_check(folds: list[_Run], candidates: tuple[float, ...], z: float, veto: bool = True,
+                per: str = "hinge") -> tuple[dict[str, float], SelfCheck]:  # fmt: skip
+    """Each unit's weight from the folds' held-out errors, and the figures of the check.
+
+    A unit is a link, or with ``per="hinge"`` a hinge (the pelvis stays one,
+    :func:`~estimation.refine.self_check.trust_units`). For each unit and fold, the unit's own
+    error at each held-out frame (deg^2, see
+    :func:`~estimation.refine.self_check.unit_sq_errors`) of each blend between the fold's
+    spline and its refinement; the real run takes, per unit, the weight that
+    :func:`~estimation.refine.self_check.choose_weight` picks from the folds' keyframes
+    together. The figures are cross-fitted: each fold is scored with the weights the
+    other fold's errors pick (a single fold with its own). With ``veto``, when that
+    cross-fitted squared hinge error summed over the links is not below the spline's,
+    every weight becomes 0 (:func:`~estimation.refine.self_check.vetoed`); so it does with a
+    single fold (one held-out keyframe), whose choices nothing can cross-check.
+    """
+    units = trust_units(per)
+    # errs[i][u]: (n_held of fold i, len(candidates))
+    errs = [[np.stack([unit_sq_errors(blend_links(f.ms0, f.ms, {name: w}).qpos(f.held),
+                                      f.held_qpos, name) for w in candidates], axis=1)
+             for name in units] for f in folds]  # fmt: skip
+
+    def pick(fold_ids: list[int]) -> dict[str, float]:
+        return {name: choose_weight(np.concatenate([errs[i][u] for i in fold_ids]),
+                                    candidates, z) for u, name in enumerate(units)}  # fmt: skip
+
+    everyone = list(range(len(folds)))
+    weights = pick(everyone)
+    truth = np.concatenate([f.held_qpos for f in folds])
+    spline = np.concatenate([f.ms0.qpos(f.held) for f in folds])
+    whole = np.concatenate([f.ms.qpos(f.held) for f in folds])
+    crossed = []
+    crossed_sq = np.zeros((len(folds), len(units), 2))  # (fold, unit, spline/chosen)
+    for i, f in enumerate(folds):
+        w_i = pick([j for j in everyone if j != i] or [i])
+        crossed.append(blend_links(f.ms0, f.ms, w_i).qpos(f.held))
+        for u, name in enumerate(units):
+            e = errs[i][u].sum(0)
+            crossed_sq[i, u] = e[0], e[candidates.index(w_i[name])]
+    veto_all = veto and (len(folds) < 2 or vetoed(crossed_sq))
+    if veto_all:
+        weights = dict.fromkeys(weights, 0.0)
+    trust = []
+    for u, name in enumerate(units):
+        e = np.concatenate([errs[i][u] for i in everyone])
+        trust.append(LinkTrust(name, weights[name], tuple(float(v) for v in e.sum(0)),
+                               tuple(tuple(float(v) for v in row) for row in e)))  # fmt: skip
+    signed = np.degrees(np.stack([spline[:, 7:] - truth[:, 7:], whole[:, 7:] - truth[:, 7:]], -1))
+    check = SelfCheck(len(truth), len(folds), hinge_abs_deg(spline, truth),
+                      hinge_abs_deg(np.concatenate(crossed), truth), hinge_abs_deg(whole, truth),
+                      tuple(trust), sum(f.seconds for f in folds), veto_all,
+                      tuple(tuple((float(a), float(b)) for a, b in k) for k in signed))  # fmt: skip
+    return weights, check
+
+
+def estimate_motion(
+    body: Body,
+    camera: Camera,
+    frames: np.ndarray,
+    key_frames: np.ndarray,
+    key_qpos: np.ndarray,
+    fps: float,
+    settings: EstimateSettings | None = None,
+    progress: bool = False,
+    landmarks: LandmarkTargets | None = None,
+    person_masks: np.ndarray | None = None,
+    key_weights: np.ndarray | None = None,
+) -> EstimateResult:
+    """Estimate the motion of every frame from a video and keyframes.
+
+    With ``settings.self_check`` (the default) two more estimates run after the real
+    one, each without half of the inner keyframes; the held-out keyframes then decide,
+    link by link, how far the result moves from the spline towards the refinement
+    (:mod:`estimation.refine.self_check`).
+
+    Args:
+        body: the subject's body.
+        camera: the video's camera (its size must be the frames').
+        frames: (F, H, W) float luminance of the frames to estimate.
+        key_frames: (K,) keyframe numbers in 0 .. F-1, the first 0 and the last F-1.
+        key_qpos: (K, 37) keyframe poses.
+        fps: frame rate (frames/s).
+        settings: how (defaults: the patent method, scipy).
+        progress: print one line per level and link on stderr.
+        landmarks: 2D landmark targets of the same frames (at the frames' size): a term
+            of every link's objective (:mod:`estimation.refine.terms.landmark`).
+        person_masks: (F, H, W) bool, the person's pixels per frame: the silhouette
+            (instead of what differs from the median frame).
+        key_weights: (K,) the trust in each keyframe (a keyframe file's ``weight``, > 0;
+            above 1 counts as 1): 1 keeps it exact (unless ``settings.free_keys``),
+            below 1 frees it with a prior of ``key_sigma_deg / weight``
+            (:mod:`estimation.refine.terms.prior`).
+
+    Returns:
+        The estimate, the spline it started from, per-link reports and the self-check.
+    """
+    user_s = settings or EstimateSettings()
+    s = user_s.for_input(landmarks is not None)  # what this run uses (the result keeps user_s)
+    start = time.perf_counter()
+    n = len(frames)
+    keys = np.asarray(key_frames, dtype=np.int64)
+    key_qpos = np.asarray(key_qpos, dtype=np.float64)
+    if keys[0] != 0 or keys[-1] != n - 1:
+        raise InputError("the first and the last estimated frame must be keyframes")
+    if key_weights is not None:
+        key_weights = np.asarray(key_weights, dtype=np.float64)
+        if key_weights.shape != keys.shape or not np.all(key_weights > 0):
+            raise InputError(f"keyframe weights must be {len(keys)} positive numbers")
+        key_weights = np.minimum(key_weights, 1.0)
+    ms0 = MotionSpline.from_keyframes(keys, key_qpos).subdivide_every(s.knot_step)
+    all_frames = np.arange(n)
+    spline_qpos = ms0.qpos(all_frames)
+    reports: list[LinkReport] = []
+    if s.method == "spline" or n < 3:
+        return EstimateResult(
+            spline_qpos, spline_qpos, reports, time.perf_counter() - start, 0, user_s
+        )
+    with BodyRenderer(body, camera, fast=True) as renderer:
+        terms = VideoTerms(body, camera, frames, s, renderer, landmarks, person_masks)
+        main = _Run(keys, ms0, ms0, terms, keys[:0], key_qpos[:0], key_weights=key_weights)
+        _refine(main, s, fps, reports, progress)
+        folds = [_new_run(terms, renderer, s, keys, key_qpos, h, key_weights)
+                 for h in (held_out_folds(len(keys)) if s.self_check else [])]  # fmt: skip
+        for i, f in enumerate(folds):
+            if progress:
+                print(f"self-check fold {i + 1} of {len(folds)}: {len(f.held)} keyframes held out",
+                      file=sys.stderr)  # fmt: skip
+            _refine(f, s, fps)
+        renders = sum(r.terms.cache.renders for r in (main, *folds))
+    check = None
+    ms = main.ms
+    if folds:
+        weights, check = _self_check(folds, s.trust_weights, s.trust_z, s.trust_veto,
+                                     s.trust_per)  # fmt: skip
+        ms = blend_links(ms0, main.ms, weights)
+        if progress:
+            # only what the refinement moved, by more than 1e-3 rad (0.06 deg) or 1 mm:
+            # the kept links and the held hinges do not count
+            c0, c1 = np.asarray(ms0.spline.control), np.asarray(main.ms.spline.control)
+            moved = [k for k in weights
+                     if np.abs(c1[:, unit_channels(k)] - c0[:, unit_channels(k)]).max() > 1e-3]  # fmt: skip
+            kept = [k for k in moved if weights[k] < 1.0]
+            what = "no veto" if not check.vetoed else "the veto keeps the spline"
+            unit = "hinges" if s.trust_per == "hinge" else "links"
+            print(f"self-check ({what}): of the {len(moved)} {unit} the refinement moved, the "
+                  f"spline kept for {len(kept)}: {', '.join(kept) or 'none'}", file=sys.stderr)  # fmt: skip
+    return EstimateResult(ms.qpos(all_frames), spline_qpos, reports, time.perf_counter() - start,
+                          renders, user_s, check, main.ms.qpos(all_frames), main.seconds,
+                          None if main.shading is None else main.shading.to_json())  # fmt: skip
+
+
+def shading_line(sh: Shading | None) -> str:
+    """The terminal's line on the shading fit (:mod:`estimation.refine.terms.shading`)."""
+    if sh is None:
+        return "shading: too few samples seen at two keyframes to fit; brightness compared"
+    # below 0 the fit predicts worse than no shading at all: none of it
+    share = (f"a fit on half of the links explains {max(sh.explained, 0.0):.0%} of the other "
+             "half's brightness change between keyframes")
+    if sh.usable:
+        return f"shading: {share}, so albedo is compared (spread {sh.spread:.2f})"
+    return (f"shading: {share} (under {MIN_EXPLAINED:.0%}: noisy keyframe poses, too few "
+            "links moving, or lights it cannot model), so brightness is compared")

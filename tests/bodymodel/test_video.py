@@ -1,0 +1,67 @@
+"""Lazy video reading: counts, rate, size, luminance weights, scale, range, window."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from bodymodel.errors import InputError
+from bodymodel.video import LUMA_WEIGHTS, VideoReader, luminance, write_video
+
+
+@pytest.fixture(scope="module")
+def video(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    path = tmp_path_factory.mktemp("video") / "v.mp4"
+    frames = []
+    for i in range(12):
+        im = np.zeros((48, 64, 3), np.uint8)
+        im[:, :, 0] = 200  # red
+        im[:, :, 1] = 20 * i  # green ramps with the frame number
+        im[:, :, 2] = 60
+        frames.append(im)
+    write_video(path, frames, fps=24)
+    return path
+
+
+def test_counts_rate_and_size(video: Path) -> None:
+    with VideoReader(video) as v:
+        assert (v.n_frames, v.fps, v.size) == (12, 24.0, (64, 48))
+
+
+def test_luminance_weights_bt601(video: Path) -> None:
+    with VideoReader(video) as v:
+        for i in (0, 5, 11):
+            expect = (0.299 * 200 + 0.587 * 20 * i + 0.114 * 60) / 255
+            assert abs(float(v.frame(i).mean()) - expect) < 0.02
+    rgb = np.array([[[255, 0, 0]]], np.uint8)
+    assert luminance(rgb, "bt709")[0, 0] == pytest.approx(LUMA_WEIGHTS["bt709"][0])
+
+
+def test_random_access_matches_sequential(video: Path) -> None:
+    with VideoReader(video) as v:
+        seq = v.read()
+    with VideoReader(video, window=2) as v:
+        assert np.allclose(v.frame(9), seq[9])
+        assert np.allclose(v.frame(2), seq[2])  # backwards: reopens and seeks
+        assert len(v._cache) <= 2  # memory is bounded by the window
+
+
+def test_scale_and_range(video: Path) -> None:
+    with VideoReader(video, scale=0.5, start=3, stop=8) as v:
+        assert v.size == (32, 24) and v.n_frames == 5
+        assert v.frame(0).shape == (24, 32)
+        expect = (0.299 * 200 + 0.587 * 60 + 0.114 * 60) / 255  # source frame 3
+        assert abs(float(v.frame(0).mean()) - expect) < 0.02
+        with pytest.raises(InputError):
+            v.frame(5)
+
+
+def test_unreadable_video_is_an_input_error(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.mp4"
+    bad.write_text("not a video")
+    with pytest.raises(InputError, match="cannot read video"):
+        VideoReader(bad)
+    with pytest.raises(InputError, match="not found"):
+        VideoReader(tmp_path / "missing.mp4")
