@@ -2,7 +2,7 @@
 
 Every row renders a synthetic video (``hitogata synth``'s textured body at 320x240, the
 clip's keyframes every 15 frames with 3 deg of noise, as in ``benchmarks/estimation.py``),
-makes 2D landmarks from the true body points (:data:`estimation.realvideo.keyframe_fit.BODY_POINTS`
+makes 2D landmarks from the true body points (:data:`estimation.body_points.BODY_POINTS`
 projected through the camera) spoilt as a pose model spoils them, and estimates the
 motion with the landmark term at several weights (0: without landmarks):
 

@@ -41,7 +41,8 @@ from sibling import benchmark  # noqa: E402 (before the folder leaves the path)
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 
 from estimation.acquisition.auto_keyframes import auto_keyframes  # noqa: E402
-from estimation.realvideo.keyframe_fit import FITTED_KEY_WEIGHT, body_points, fit_keyframes  # noqa: E402
+from estimation.body_points import body_points  # noqa: E402
+from estimation.realvideo.keyframe_fit import FITTED_KEY_WEIGHT, fit_keyframes  # noqa: E402
 from estimation.refine.optimizer import EstimateSettings, estimate_motion  # noqa: E402
 from estimation.refine.terms.landmark import LandmarkTargets  # noqa: E402
 from estimation.synthetic.synth import synthetic_landmarks, synthetic_world_landmarks  # noqa: E402

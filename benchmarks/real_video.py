@@ -59,12 +59,8 @@ from bodymodel.camera.calibration import read_calibration, undistort_pixels  # n
 from bodymodel.camera.pinhole import Camera  # noqa: E402
 from bodymodel.video import VideoReader  # noqa: E402
 from estimation.acquisition.auto_keyframes import auto_keyframes, every_keyframes  # noqa: E402
-from estimation.realvideo.keyframe_fit import (  # noqa: E402
-    FITTED_KEY_WEIGHT,
-    POINT_NAMES,
-    body_points,
-    fit_keyframes,
-)
+from estimation.body_points import POINT_NAMES, body_points  # noqa: E402
+from estimation.realvideo.keyframe_fit import FITTED_KEY_WEIGHT, fit_keyframes  # noqa: E402
 from estimation.realvideo.landmarks import extract_landmarks  # noqa: E402
 from estimation.realvideo.sides import landmarks_with_consistent_sides  # noqa: E402
 from estimation.realvideo.stature import scaled_poses, stature_from_floor  # noqa: E402

@@ -11,6 +11,7 @@ from scipy.spatial.transform import Rotation, Slerp
 from bodymodel.anthropometry import BodyParams
 from bodymodel.arrays import readonly
 from bodymodel.errors import InputError
+from bodymodel.rotations import continuous_quaternions
 from bodymodel.skeleton import NQ
 
 _QUAT_TOL = 1e-6
@@ -58,9 +59,7 @@ class Motion:
             n = np.linalg.norm(q[:, 3:7], axis=1, keepdims=True)
             q[:, 3:7] /= np.where(n > 0, n, 1.0)
             # a continuous sign, so that differences and interpolation take the short way
-            dots = np.einsum("ij,ij->i", q[1:, 3:7], q[:-1, 3:7])
-            flips = np.concatenate([[1.0], np.cumprod(np.where(dots < 0, -1.0, 1.0))])
-            q[:, 3:7] *= flips[:, None]
+            q[:, 3:7] = continuous_quaternions(q[:, 3:7], positive_first=False)
         return cls(q, fps, body or BodyParams())
 
     @property

@@ -65,6 +65,23 @@ NV = 6 + len(HINGE_NAMES)
 """qvel size: root linear velocity (3, world frame), angular velocity (3, pelvis frame),
 30 hinge rates."""
 
+ROOT_POS = slice(0, 3)
+"""qpos: the root's position (m, world)."""
+ROOT_QUAT = slice(3, 7)
+"""qpos: the root's orientation, a unit quaternion (w, x, y, z)."""
+HINGE_QPOS = 7
+"""qpos index of the first hinge: hinge ``i`` of ``HINGE_NAMES`` is ``qpos[HINGE_QPOS + i]``."""
+HINGES = slice(HINGE_QPOS, NQ)
+"""qpos: the 30 hinge angles (rad), ``HINGE_NAMES`` order."""
+ROOT_LINEAR = slice(0, 3)
+"""qvel: the root's linear velocity (m/s, world); in torques, the root force (N)."""
+ROOT_ANGULAR = slice(3, 6)
+"""qvel: the root's angular velocity (rad/s, pelvis frame); in torques, the root moment."""
+HINGE_DOF = 6
+"""qvel index of the first hinge: ``qvel[HINGE_DOF + i]``, so ``qpos index = dof + 1``."""
+HINGE_DOFS = slice(HINGE_DOF, NV)
+"""qvel: the 30 hinge rates (rad/s); in torques, the hinge torques (N m)."""
+
 QPOS_NAMES: tuple[str, ...] = (
     "root_x", "root_y", "root_z", "root_qw", "root_qx", "root_qy", "root_qz", *HINGE_NAMES
 )  # fmt: skip

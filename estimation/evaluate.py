@@ -28,9 +28,26 @@ from bodymodel.errors import InputError
 from bodymodel.fileio import load_npz
 from bodymodel.formats.motion_files import load_motion_npz
 from bodymodel.kinematics import joint_centres
-from bodymodel.skeleton import JOINT_NAMES, LINK_NAMES, LINKS
+from bodymodel.rotations import angle_difference
+from bodymodel.skeleton import HINGES, JOINT_NAMES, LINK_NAMES, LINKS, ROOT_POS, ROOT_QUAT
 
 OCCLUDED_BELOW = 0.3
+
+
+def hinge_errors_deg(qpos: np.ndarray, truth: np.ndarray) -> np.ndarray:
+    """(..., 30) absolute hinge-angle errors (deg) of poses (..., 37) against the truth.
+
+    The short way round (at most 180 degrees): a hinge a whole turn off the truth is
+    right. Everything that scores hinge angles (``hitogata evaluate``, the self-check,
+    the benchmarks) scores them with this.
+    """
+    q, t = np.asarray(qpos, dtype=np.float64), np.asarray(truth, dtype=np.float64)
+    return np.degrees(angle_difference(q[..., HINGES], t[..., HINGES]))
+
+
+def hinge_error_deg(qpos: np.ndarray, truth: np.ndarray) -> float:
+    """The mean of :func:`hinge_errors_deg` over frames and hinges (deg)."""
+    return float(hinge_errors_deg(qpos, truth).mean())
 
 
 @dataclass(frozen=True)
@@ -97,14 +114,14 @@ def evaluate_qpos(
     if not keep.any():
         raise InputError("every frame is a keyframe: nothing to evaluate")
     body = body or get_body()
-    err = np.abs(est[:, 7:] - truth[:, 7:])
-    hinge = np.degrees(err[keep])
+    err = hinge_errors_deg(est, truth)
+    hinge = err[keep]
     pe = joint_centres(body, est)
     pt = joint_centres(body, truth)
     mpjpe = 1000 * np.linalg.norm(pe - pt, axis=-1)[keep].mean()
-    root = 1000 * np.linalg.norm(est[:, :3] - truth[:, :3], axis=1)[keep].mean()
-    rel = Rotation.from_quat(est[:, 3:7], scalar_first=True).inv() * Rotation.from_quat(
-        truth[:, 3:7], scalar_first=True
+    root = 1000 * np.linalg.norm(est[:, ROOT_POS] - truth[:, ROOT_POS], axis=1)[keep].mean()
+    rel = Rotation.from_quat(est[:, ROOT_QUAT], scalar_first=True).inv() * Rotation.from_quat(
+        truth[:, ROOT_QUAT], scalar_first=True
     )
     root_deg = float(np.degrees(rel.magnitude()[keep]).mean())
     accel = 0.0
@@ -128,7 +145,7 @@ def evaluate_qpos(
             j = JOINT_NAMES.index(lk.joint)
             frames = keep & (vis[:, li] < OCCLUDED_BELOW)
             if frames.any():
-                e = np.degrees(err[frames, 3 * j : 3 * j + 3]).mean(1)
+                e = err[frames, 3 * j : 3 * j + 3].mean(1)
                 by_link[lk.name] = float(e.mean())
                 occ_sum += float(e.sum())
                 occ_n += int(frames.sum())

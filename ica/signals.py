@@ -21,6 +21,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from bodymodel.errors import InputError
+from bodymodel.rotations import yaw_pitch_roll
 from bodymodel.skeleton import HINGE_NAMES, NQ
 
 ROOT_HEIGHT_NAMES: tuple[str, ...] = ("root_z",)
@@ -71,11 +72,6 @@ class SignalSpec:
         raise InputError(f"unknown signal names {names[:3]}...: not hitogata's hinge signals")
 
 
-def _yaw_pitch_roll(quat: np.ndarray) -> np.ndarray:
-    """(T, 3) intrinsic z-y'-x'' angles (rad) of (T, 4) w x y z quaternions."""
-    return Rotation.from_quat(quat, scalar_first=True).as_euler("ZYX")
-
-
 def qpos_to_signals(qpos: np.ndarray, spec: SignalSpec) -> np.ndarray:
     """The signals of poses.
 
@@ -91,7 +87,7 @@ def qpos_to_signals(qpos: np.ndarray, spec: SignalSpec) -> np.ndarray:
     if spec.root_height:
         cols.append(q[:, 2:3])
     if spec.root_orientation:
-        ypr = _yaw_pitch_roll(q[:, 3:7])
+        ypr = yaw_pitch_roll(q[:, 3:7])
         # the Euler angles jump by 2 pi where a tilt crosses +-pi; unwrapping keeps the
         # series continuous for PCA (pitch stays in (-pi/2, pi/2) by construction)
         cols.append(np.column_stack([ypr[:, 1], np.unwrap(ypr[:, 2])]))
@@ -125,7 +121,7 @@ def signals_to_qpos(signals: np.ndarray, base_qpos: np.ndarray, spec: SignalSpec
         q[:, 2] = s[:, col]
         col += 1
     if spec.root_orientation:
-        ypr = _yaw_pitch_roll(q[:, 3:7])
+        ypr = yaw_pitch_roll(q[:, 3:7])
         ypr[:, 1] = s[:, col]
         ypr[:, 2] = s[:, col + 1]
         q[:, 3:7] = Rotation.from_euler("ZYX", ypr).as_quat(scalar_first=True)

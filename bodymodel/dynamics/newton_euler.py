@@ -78,9 +78,9 @@ from functools import cached_property
 
 import mujoco
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from bodymodel.errors import InputError
+from bodymodel.rotations import quat_to_matrix, skew
 
 # Long motions run in blocks of frames: a block's few hundred (T, 3) temporaries then stay
 # in the CPU cache (measured: about a quarter faster per frame at T = 10,000)
@@ -189,13 +189,9 @@ class BranchModel:
         return np.array([link.dof for br in self.branches for link in br.links])
 
 
-def _quat_mat(quat: np.ndarray) -> np.ndarray:
-    return Rotation.from_quat(np.asarray(quat, float), scalar_first=True).as_matrix()
-
-
 def _body_inertia(model: mujoco.MjModel, b: int) -> np.ndarray:
     """Full inertia (3, 3) about the centre of mass in the body frame (kg m^2)."""
-    r = _quat_mat(model.body_iquat[b])
+    r = quat_to_matrix(model.body_iquat[b])
     return r @ np.diag(model.body_inertia[b]) @ r.T
 
 
@@ -264,7 +260,7 @@ def branch_model(model: mujoco.MjModel) -> BranchModel:
             b_rot, b_pos = np.eye(3), np.zeros(3)
         else:
             # B^k carries the child body's fixed placement, so its first hinge is at p = 0
-            b_rot, b_pos = _quat_mat(model.body_quat[start]), np.array(model.body_pos[start])
+            b_rot, b_pos = quat_to_matrix(model.body_quat[start]), np.array(model.body_pos[start])
             links += hinge_links(start, np.zeros(3), np.eye(3))
         body = start
         while True:
@@ -277,7 +273,7 @@ def branch_model(model: mujoco.MjModel) -> BranchModel:
                 break
             body = kids[0]
             links += hinge_links(
-                body, np.array(model.body_pos[body]), _quat_mat(model.body_quat[body])
+                body, np.array(model.body_pos[body]), quat_to_matrix(model.body_quat[body])
             )
         branches.append(Branch(number, cob, col, b_rot, b_pos, tuple(links)))
     return BranchModel(
@@ -290,11 +286,6 @@ def branch_model(model: mujoco.MjModel) -> BranchModel:
         nq=int(model.nq),
         nv=int(model.nv),
     )
-
-
-def skew(v: np.ndarray) -> np.ndarray:
-    """(3, 3) cross-product matrix S of a (3,) vector: S x = v x x; row-wise, a @ S = a x v."""
-    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -413,7 +404,7 @@ def inverse_dynamics(
             for s in range(0, t, _CHUNK_FRAMES)
         ])  # fmt: skip
     tau = np.zeros((t, model.nv))
-    r_base = _quat_mat(qpos[:, 3:7])
+    r_base = quat_to_matrix(qpos[:, 3:7])
     # one cos and sin per hinge and frame, rows contiguous for the per-link work
     angles = qpos[:, model.qpos_adr].T
     cos_q, sin_q = np.cos(angles), np.sin(angles)

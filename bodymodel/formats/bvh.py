@@ -40,9 +40,9 @@ from bodymodel.anthropometry import Geometry
 from bodymodel.body import get_body
 from bodymodel.errors import InputError
 from bodymodel.fileio import require_file, write_text
-from bodymodel.formats.retarget import euler_xyz
 from bodymodel.formats.source_skeleton import Y_UP_TO_Z_UP, SourceSkeleton, guess_unit
 from bodymodel.motion import Motion
+from bodymodel.rotations import euler_xyz
 from bodymodel.skeleton import LINK_NAMES, LINKS
 
 _CHANNELS = {

@@ -26,6 +26,7 @@ from bodymodel.anthropometry import BodyParams
 from bodymodel.errors import InputError
 from bodymodel.fileio import load_npz, require_file, save_npz, write_text
 from bodymodel.motion import Motion
+from bodymodel.rotations import yaw_pitch_roll
 from bodymodel.skeleton import HINGE_NAMES, NQ, QPOS_NAMES
 
 FORMAT = "hitogata-motion"
@@ -86,11 +87,6 @@ def load_motion_npz(path: str | os.PathLike) -> Motion:
         raise InputError(f"{path}: {exc}") from None
 
 
-def root_euler_deg(quat: np.ndarray) -> np.ndarray:
-    """(T, 3) yaw, pitch, roll (deg; intrinsic z-y'-x'') of (T, 4) w x y z quaternions."""
-    return Rotation.from_quat(quat, scalar_first=True).as_euler("ZYX", degrees=True)
-
-
 def save_motion_csv(path: str | os.PathLike, motion: Motion) -> None:
     """Write a motion as CSV: one row per frame, degrees and metres."""
     t = motion.n_frames
@@ -99,7 +95,7 @@ def save_motion_csv(path: str | os.PathLike, motion: Motion) -> None:
             np.arange(t),
             motion.times,
             motion.root_pos,
-            root_euler_deg(motion.root_quat),
+            yaw_pitch_roll(motion.root_quat, degrees=True),
             np.rad2deg(motion.hinges),
         ]
     )

@@ -46,7 +46,6 @@ from __future__ import annotations
 
 import dataclasses
 import os
-import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -62,6 +61,7 @@ from bodymodel.formats.name_maps import NameMap, get_map
 from bodymodel.formats.source_skeleton import SourceSkeleton
 from bodymodel.motion import Motion
 from bodymodel.ranges import joint_range_deg
+from bodymodel.rotations import angle_between_deg, euler_xyz, min_rotation, unit, wrap_angle
 from bodymodel.skeleton import LINK_NAMES, LINKS, NQ
 
 # each link's rest direction in its own frame (proximal -> distal; the pelvis: hip line)
@@ -75,62 +75,6 @@ _VERTICAL_TOLERANCE_DEG = 45.0
 
 def _rest_dir(link: str) -> np.ndarray:
     return np.array(_REST_DIR.get(link, (0.0, 0.0, -1.0)))
-
-
-def _unit(v: np.ndarray) -> np.ndarray:
-    n = np.linalg.norm(v, axis=-1, keepdims=True)
-    return v / np.where(n > 1e-12, n, 1.0)
-
-
-def min_rotation(u: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """(..., 3, 3) minimal rotations taking unit vectors ``u`` onto ``v`` (..., 3)."""
-    u, v = np.broadcast_arrays(_unit(np.asarray(u, float)), _unit(np.asarray(v, float)))
-    axis = np.cross(u, v)
-    s = np.linalg.norm(axis, axis=-1)
-    c = np.einsum("...i,...i->...", u, v)
-    angle = np.arctan2(s, c)
-    # opposite vectors: any axis perpendicular to u
-    perp = np.cross(u, np.array([1.0, 0.0, 0.0]))
-    perp = np.where(
-        np.linalg.norm(perp, axis=-1, keepdims=True) < 1e-6, np.cross(u, [0.0, 1.0, 0.0]), perp
-    )
-    axis = np.where((s < 1e-12)[..., None], perp, axis)
-    rotvec = _unit(axis) * angle[..., None]
-    shape = rotvec.shape[:-1]
-    return Rotation.from_rotvec(rotvec.reshape(-1, 3)).as_matrix().reshape(*shape, 3, 3)
-
-
-def angle_between_deg(u: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """(...,) angle between vectors (..., 3) in deg (atan2: accurate near 0 and 180)."""
-    cross = np.linalg.norm(np.cross(u, v), axis=-1)
-    return np.degrees(np.arctan2(cross, np.einsum("...i,...i->...", u, v)))
-
-
-def _wrap(a: np.ndarray) -> np.ndarray:
-    return (a + np.pi) % (2.0 * np.pi) - np.pi
-
-
-def euler_xyz(r: np.ndarray, centre: np.ndarray) -> np.ndarray:
-    """(T, 3) angles (rad) with ``r = Rx(a) Ry(b) Rz(c)``, the branch nearer ``centre``.
-
-    Args:
-        r: (T, 3, 3) rotations.
-        centre: (3,) centre of the joint's range (rad), which picks between the two
-            solutions ``(a, b, c)`` and ``(a + pi, pi - b, c + pi)`` per frame.
-
-    Returns:
-        (T, 3) angles, unwrapped over time and shifted by whole turns towards ``centre``.
-    """
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", UserWarning)  # gimbal lock: the rotation stays exact
-        e1 = Rotation.from_matrix(r).as_euler("XYZ")
-    e2 = _wrap(np.column_stack([e1[:, 0] + np.pi, np.pi - e1[:, 1], e1[:, 2] + np.pi]))
-    cost1 = np.abs(_wrap(e1 - centre)).sum(axis=1)
-    cost2 = np.abs(_wrap(e2 - centre)).sum(axis=1)
-    e = np.where((cost2 < cost1)[:, None], e2, e1)
-    e = np.unwrap(e, axis=0)
-    turns = np.round((np.median(e, axis=0) - centre) / (2.0 * np.pi))
-    return e - 2.0 * np.pi * turns
 
 
 @dataclass(frozen=True)
@@ -195,9 +139,9 @@ class ImportResult:
 
 def body_frame(rest_pos: np.ndarray, hip_r: int, hip_l: int, neck: int) -> np.ndarray:
     """(3, 3) rest body frame of a source: columns forward, left, up."""
-    left = _unit(rest_pos[hip_l] - rest_pos[hip_r])
+    left = unit(rest_pos[hip_l] - rest_pos[hip_r])
     up = rest_pos[neck] - 0.5 * (rest_pos[hip_l] + rest_pos[hip_r])
-    up = _unit(up - np.dot(up, left) * left)
+    up = unit(up - np.dot(up, left) * left)
     if np.linalg.norm(left) < 0.5 or np.linalg.norm(up) < 0.5:
         raise InputError("the source's rest pose has no hip line or spine (hips and neck coincide)")
     return np.column_stack([np.cross(left, up), left, up])
@@ -228,7 +172,7 @@ def _segment_rotations(skel: SourceSkeleton, roles: dict[str, tuple[int, int, in
         rest_frame = min_rotation(b @ d_ours, s_rest) @ b
         delta = skel.rot[:, twist] @ skel.rest_rot[twist].T
         r = delta @ rest_frame
-        s_t = _unit(skel.pos[:, dist] - skel.pos[:, prox])
+        s_t = unit(skel.pos[:, dist] - skel.pos[:, prox])
         d_t = r @ d_ours
         corr[link] = angle_between_deg(d_t, s_t)
         r = min_rotation(d_t, s_t) @ r
@@ -265,7 +209,7 @@ def _calibrate_hinges(rots: dict[str, np.ndarray]) -> dict[str, float]:
             turn = Rotation.from_rotvec([0.0, 0.0, phi]).as_matrix()
             rots[parent] = rots[parent] @ turn
             rots[child] = rots[child] @ turn
-            applied[parent] = float(np.degrees(_wrap(phi)))
+            applied[parent] = float(np.degrees(wrap_angle(phi)))
     return applied
 
 
@@ -299,7 +243,7 @@ def our_directions(body: Body, qpos: np.ndarray) -> dict[str, np.ndarray]:
     for n in LINK_NAMES:
         near = at["thigh_r"] if n == "pelvis" else at[n]
         end = far[n] if n in far else at[child[n]]
-        out[n] = _unit(end - near)
+        out[n] = unit(end - near)
     return out
 
 

@@ -44,7 +44,7 @@ def guess_camera(width: int, height: int, focal_px: float | None = None) -> Came
 
 def trunk_axis(points: np.ndarray) -> np.ndarray:
     """(3,) the unit mean trunk axis (hips to shoulders) of (K, 13, 3) body points."""
-    from estimation.realvideo.keyframe_fit import POINT_NAMES
+    from estimation.body_points import POINT_NAMES
 
     i = [POINT_NAMES.index(n) for n in ("shoulder_l", "shoulder_r", "hip_l", "hip_r")]
     up = (points[:, i[0]] + points[:, i[1]] - points[:, i[2]] - points[:, i[3]]).sum(0)
@@ -60,7 +60,7 @@ def body_up(body: Body, qpos: np.ndarray) -> np.ndarray:
         body: the body.
         qpos: (K, 37) poses.
     """
-    from estimation.realvideo.keyframe_fit import POINT_NAMES, body_points
+    from estimation.body_points import POINT_NAMES, body_points
 
     p = body_points(body, qpos)
     up = trunk_axis(p)
@@ -86,7 +86,7 @@ def level_on_floor(camera: Camera, body: Body, qpos: np.ndarray) -> tuple[Camera
     Returns:
         ``(camera, qpos)`` in the new world: the same image, the body upright on z = 0.
     """
-    from estimation.realvideo.keyframe_fit import POINT_NAMES, body_points
+    from estimation.body_points import POINT_NAMES, body_points
 
     q = np.array(np.atleast_2d(qpos), dtype=np.float64)
     up = body_up(body, q)

@@ -31,7 +31,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import mujoco
 import numpy as np
 from scipy.optimize import least_squares
 from scipy.spatial.transform import Rotation
@@ -40,50 +39,21 @@ from bodymodel.body import Body
 from bodymodel.camera.pinhole import Camera
 from bodymodel.errors import InputError
 from bodymodel.ranges import joint_range_deg
-from bodymodel.skeleton import HINGE_NAMES, LINK_NAMES, NQ
-
-N_LANDMARKS = 33
-"""MediaPipe's pose landmarks (BlazePose topology)."""
-
-BODY_POINTS: dict[str, tuple[tuple[int, ...], str, float]] = {
-    # name: (landmark indices averaged, link, position along the link's z as a share of
-    # its length: 0 is the joint at its top, -1 its far end; +share for the head)
-    "head": ((7, 8), "head", 0.6),  # the ears' midpoint
-    "shoulder_l": ((11,), "upper_arm_l", 0.0),
-    "shoulder_r": ((12,), "upper_arm_r", 0.0),
-    "elbow_l": ((13,), "forearm_l", 0.0),
-    "elbow_r": ((14,), "forearm_r", 0.0),
-    "wrist_l": ((15,), "forearm_l", -1.0),
-    "wrist_r": ((16,), "forearm_r", -1.0),
-    "hip_l": ((23,), "thigh_l", 0.0),
-    "hip_r": ((24,), "thigh_r", 0.0),
-    "knee_l": ((25,), "shank_l", 0.0),
-    "knee_r": ((26,), "shank_r", 0.0),
-    "ankle_l": ((27,), "shank_l", -1.0),
-    "ankle_r": ((28,), "shank_r", -1.0),
-}
-"""The body points fitted, each to the mean of one or two landmarks."""
-
-POINT_NAMES: tuple[str, ...] = tuple(BODY_POINTS)
+from bodymodel.skeleton import HINGE_NAMES, NQ
+from estimation.body_points import (
+    BONES,
+    N_LANDMARKS,
+    POINT_NAMES,
+    BodyPoints,
+    bone_directions,
+    landmark_targets,
+)
 
 FITTED_KEY_WEIGHT = 0.5
 """The ``weight`` ``hitogata keyframes`` writes for a fitted pose: the estimate treats
 it as a start a few degrees off (free, held by a prior of ``key_sigma_deg / 0.5``, 6
 degrees), not as an animator's exact pose (weight 1). Chosen on Pose2Sim's cam01."""
 _TRUNK = ("shoulder_l", "shoulder_r", "hip_l", "hip_r")
-BONES: tuple[tuple[str, str], ...] = (
-    ("shoulder_l", "elbow_l"), ("elbow_l", "wrist_l"), ("shoulder_r", "elbow_r"),
-    ("elbow_r", "wrist_r"), ("hip_l", "knee_l"), ("knee_l", "ankle_l"), ("hip_r", "knee_r"),
-    ("knee_r", "ankle_r"), ("shoulder_r", "shoulder_l"), ("hip_r", "hip_l"),
-    ("hip_l", "shoulder_l"), ("hip_r", "shoulder_r"),
-)  # fmt: skip
-"""Point pairs whose directions the 3D landmarks constrain (the last four: the trunk)."""
-
-_LINK_LENGTH = {"head": "head", "upper_arm_l": "upper_arm", "upper_arm_r": "upper_arm",
-                "forearm_l": "forearm", "forearm_r": "forearm", "thigh_l": "thigh",
-                "thigh_r": "thigh", "shank_l": "shank", "shank_r": "shank"}  # fmt: skip
-
-
 @dataclass(frozen=True)
 class FitSettings:
     """How the body is fitted to landmarks.
@@ -137,90 +107,6 @@ class FitResult:
     cost: np.ndarray
 
 
-def landmark_targets(landmarks: np.ndarray, confidence: np.ndarray
-                     ) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
-    """Per body point the landmark target and its confidence.
-
-    Args:
-        landmarks: (..., 33, D) landmark coordinates (pixels, or metres for 3D ones).
-        confidence: (..., 33) their confidence in [0, 1] (NaN landmarks count 0).
-
-    Returns:
-        ``(targets, conf)``: (..., 13, D) means of each point's landmarks and (..., 13)
-        the least confidence among them.
-    """
-    lm = np.asarray(landmarks, dtype=np.float64)
-    c = np.nan_to_num(np.asarray(confidence, dtype=np.float64), nan=0.0)
-    if lm.shape[-2] != N_LANDMARKS or c.shape != lm.shape[:-1]:
-        raise InputError(f"landmarks must be (..., {N_LANDMARKS}, D) with confidence (..., "
-                         f"{N_LANDMARKS}), got {lm.shape} and {c.shape}")  # fmt: skip
-    targets = np.stack([lm[..., list(idx), :].mean(-2) for idx, _, _ in BODY_POINTS.values()], -2)
-    conf = np.stack([c[..., list(idx)].min(-1) for idx, _, _ in BODY_POINTS.values()], -1)
-    conf = np.where(np.isfinite(targets).all(-1), conf, 0.0)
-    return targets, conf
-
-
-def bone_directions(world: np.ndarray, conf: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Unit directions of ``BONES`` from 3D landmarks and their weights.
-
-    Args:
-        world: (..., 33, 3) the model's 3D landmarks (m, camera axes; NaN where missing).
-        conf: (..., 13) the body points' confidences (0: not used).
-
-    Returns:
-        ``(directions, weight)``: (..., B, 3) unit vectors (0 where missing) and (..., B)
-        the square root of the least confidence of each bone's two ends (0 where missing).
-    """
-    pts, _ = landmark_targets(world, np.ones(np.shape(world)[:-1]))
-    a = np.array([POINT_NAMES.index(i) for i, _ in BONES])
-    b = np.array([POINT_NAMES.index(j) for _, j in BONES])
-    vec = pts[..., b, :] - pts[..., a, :]
-    norm = np.linalg.norm(vec, axis=-1, keepdims=True)
-    ok = np.isfinite(vec).all(-1) & (norm[..., 0] > 1e-6)
-    dirs = np.where(ok[..., None], vec / np.where(ok[..., None], norm, 1.0), 0.0)
-    c = np.asarray(conf, dtype=np.float64)
-    weight = np.where(ok, np.sqrt(np.minimum(c[..., a], c[..., b])), 0.0)
-    return dirs, weight
-
-
-def point_offsets(body: Body) -> tuple[np.ndarray, np.ndarray]:
-    """Where the body points sit: ``(links, offsets)``, (13,) each.
-
-    ``links`` are indices into ``LINK_NAMES`` of the link carrying each point of
-    ``POINT_NAMES`` and ``offsets`` the point's position along that link's z axis from
-    its origin (m): 0 at the joint, minus the length at a limb's far end.
-    """
-    g = body.geometry
-    links = np.array([LINK_NAMES.index(link) for _, link, _ in BODY_POINTS.values()])
-    offsets = np.array([share * getattr(g, _LINK_LENGTH[link]) if share else 0.0
-                        for _, link, share in BODY_POINTS.values()])  # fmt: skip
-    return links, offsets
-
-
-class _Points:
-    """World positions of the body points for one pose (one MjData, reused)."""
-
-    def __init__(self, body: Body) -> None:
-        self.body = body
-        self.data = mujoco.MjData(body.model)
-        links, self.offset = point_offsets(body)
-        self.ids = np.array([body.link_ids[LINK_NAMES[i]] for i in links])
-
-    def __call__(self, qpos: np.ndarray) -> np.ndarray:
-        """(13, 3) world positions (m) of ``POINT_NAMES`` at a (37,) pose."""
-        self.data.qpos[:] = qpos
-        mujoco.mj_kinematics(self.body.model, self.data)
-        pos = self.data.xpos[self.ids]
-        z = self.data.xmat[self.ids].reshape(-1, 3, 3)[:, :, 2]
-        return pos + self.offset[:, None] * z
-
-
-def body_points(body: Body, qpos: np.ndarray) -> np.ndarray:
-    """(K, 13, 3) world positions (m) of ``POINT_NAMES`` at (K, 37) poses (or one (37,))."""
-    pts = _Points(body)
-    return np.stack([pts(q) for q in np.atleast_2d(qpos)])
-
-
 def _hinge_bounds() -> tuple[np.ndarray, np.ndarray]:
     r = np.radians([joint_range_deg(h) for h in HINGE_NAMES])
     return r[:, 0], r[:, 1]
@@ -261,7 +147,7 @@ def _start_root(camera: Camera, body: Body, targets: np.ndarray, world: np.ndarr
     q[3:7] = Rotation.from_matrix(np.column_stack([fwd, left, up])).as_quat(scalar_first=True)
     # the pelvis origin is the hip line's centre: the joints lie a little below it
     q[0:3] = centre
-    pts = _Points(body)(q)
+    pts = BodyPoints(body)(q)
     q[0:3] += centre - pts[[idx["hip_l"], idx["hip_r"]]].mean(0)
     return q
 
@@ -303,7 +189,7 @@ def fit_pose(body: Body, camera: Camera, landmarks: np.ndarray, confidence: np.n
         wt, wc = landmark_targets(world, confidence)
         dirs, dir_w = bone_directions(world, wc)
         dir_w = s.direction_weight * dir_w
-    points = _Points(body)
+    points = BodyPoints(body)
     lo_h, hi_h = _hinge_bounds()
     pair = np.array([[POINT_NAMES.index(a), POINT_NAMES.index(b)] for a, b in BONES])
     trunk_bone = np.isin(pair, np.flatnonzero(trunk)).all(1)
@@ -387,7 +273,7 @@ def fit_keyframes(body: Body, camera: Camera, landmarks: np.ndarray, confidence:
     for i in range(k):
         w = None if world is None else world[i]
         qpos[i], cost[i], used[i] = fit_pose(body, camera, lm[i], confidence[i], w, settings)
-    points = _Points(body)
+    points = BodyPoints(body)
     proj = np.stack([camera.project(points(q))[0] for q in qpos])
     targets, _ = landmark_targets(lm, confidence)
     err = np.linalg.norm(proj - targets, axis=-1)
@@ -395,6 +281,3 @@ def fit_keyframes(body: Body, camera: Camera, landmarks: np.ndarray, confidence:
     return FitResult(qpos, rep, proj, used, cost)
 
 
-__all__ = ["BODY_POINTS", "LINK_NAMES", "POINT_NAMES", "FitResult", "FitSettings",
-           "body_points", "bone_directions", "fit_keyframes", "fit_pose", "landmark_targets",
-           "point_offsets"]  # fmt: skip

@@ -38,8 +38,8 @@ def floor_scale(camera: Camera, body: Body, qpos: np.ndarray) -> float:
         InputError: when the body does not stand upright in the calibration's world (its
             z is not up), or the camera is not above the floor.
     """
+    from estimation.body_points import POINT_NAMES, body_points
     from estimation.realvideo.camera_guess import trunk_axis
-    from estimation.realvideo.keyframe_fit import POINT_NAMES, body_points
 
     p = body_points(body, qpos)
     up = trunk_axis(p)

@@ -38,11 +38,12 @@ import estimation.refine.terms.costs as costs
 from bodymodel.dynamics.inverse import LINK_DOFS
 from bodymodel.kinematics import link_poses
 from bodymodel.ranges import joint_range_deg
+from bodymodel.rotations import continuous_quaternions, hinge_matrices
 from bodymodel.skeleton import DOF_NAMES, LINK_NAMES, LINKS
 from estimation.refine.occlusion import SurfaceSamples, descendants, sample_pixels, visibility
 from estimation.refine.search import search as coarse_search
 from estimation.refine.settings import EstimateSettings
-from estimation.refine.splines import MotionSpline, continuous_quaternions
+from estimation.refine.splines import MotionSpline
 from estimation.refine.terms.costs import robust_residuals, robust_slope
 from estimation.refine.terms.cover import (
     CoverTargets,
@@ -65,23 +66,6 @@ _LUMINANCE_BLOCKS = ("vals", "region")
 _PER_SAMPLE_BLOCKS = (*_LUMINANCE_BLOCKS, "sil")  # filtered by owner in frame_costs_from_values
 _COVER_SAMPLES = 160  # surface samples the cover term measures against
 _TRUNK = [LINK_NAMES.index(n) for n in ("pelvis", "torso", "head")]
-
-
-def _axis_rotations(angles: np.ndarray) -> np.ndarray:
-    """(F, 3, 3) ``Rx(a) Ry(b) Rz(c)`` for (F, 3) hinge angles (MuJoCo's joint order)."""
-    a, b, c = angles[:, 0], angles[:, 1], angles[:, 2]
-    ca, sa, cb, sb, cc, sc = np.cos(a), np.sin(a), np.cos(b), np.sin(b), np.cos(c), np.sin(c)
-    r = np.empty((len(angles), 3, 3))
-    r[:, 0, 0] = cb * cc
-    r[:, 0, 1] = -cb * sc
-    r[:, 0, 2] = sb
-    r[:, 1, 0] = ca * sc + sa * sb * cc
-    r[:, 1, 1] = ca * cc - sa * sb * sc
-    r[:, 1, 2] = -sa * cb
-    r[:, 2, 0] = sa * sc - ca * sb * cc
-    r[:, 2, 1] = sa * cc + ca * sb * sc
-    r[:, 2, 2] = ca * cb
-    return r
 
 
 def held_dof(dof: int, held_range_deg: float) -> bool:
@@ -339,13 +323,13 @@ class LinkProblem:
         if k == 0:
             rot = (self.base_rot * Rotation.from_rotvec(values[:, 3:6])).as_matrix()
             return {0: (rot, values[:, 0:3])}
-        r_k = self.r_par @ _axis_rotations(values[:, self.ch_of[k]])
+        r_k = self.r_par @ hinge_matrices(values[:, self.ch_of[k]])
         out = {k: (r_k, self.p_link)}
         for j in self.free_links[1:]:
             # children hang at a fixed offset in the link's frame (link frames carry no
             # rotation at rest), turned by their own three hinges
             out[j] = (
-                r_k @ _axis_rotations(values[:, self.ch_of[j]]),
+                r_k @ hinge_matrices(values[:, self.ch_of[j]]),
                 self.p_link + r_k @ self.offsets[j],
             )
         return out

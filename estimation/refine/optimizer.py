@@ -80,6 +80,7 @@ from bodymodel.camera.pinhole import Camera
 from bodymodel.errors import InputError
 from bodymodel.render import BodyRenderer
 from bodymodel.skeleton import LINK_NAMES, links_at_level
+from estimation.evaluate import hinge_error_deg
 from estimation.refine.link_problem import LinkProblem
 from estimation.refine.occlusion import DepthCache
 from estimation.refine.search import smooth_path
@@ -88,7 +89,6 @@ from estimation.refine.self_check import (
     SelfCheck,
     choose_weight,
     held_out_folds,
-    hinge_abs_deg,
     trust_units,
     unit_channels,
     unit_sq_errors,
@@ -305,8 +305,8 @@ def _self_check(folds: list[_Run], candidates: tuple[float, ...], z: float, veto
         trust.append(LinkTrust(name, weights[name], tuple(float(v) for v in e.sum(0)),
                                tuple(tuple(float(v) for v in row) for row in e)))  # fmt: skip
     signed = np.degrees(np.stack([spline[:, 7:] - truth[:, 7:], whole[:, 7:] - truth[:, 7:]], -1))
-    check = SelfCheck(len(truth), len(folds), hinge_abs_deg(spline, truth),
-                      hinge_abs_deg(np.concatenate(crossed), truth), hinge_abs_deg(whole, truth),
+    check = SelfCheck(len(truth), len(folds), hinge_error_deg(spline, truth),
+                      hinge_error_deg(np.concatenate(crossed), truth), hinge_error_deg(whole, truth),
                       tuple(trust), sum(f.seconds for f in folds), veto_all,
                       tuple(tuple((float(a), float(b)) for a, b in k) for k in signed))  # fmt: skip
     return weights, check

@@ -71,7 +71,8 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from bodymodel.dynamics.inverse import LINK_DOFS
-from bodymodel.skeleton import HINGE_NAMES, LINK_NAMES
+from bodymodel.skeleton import HINGE_DOF, HINGE_NAMES, LINK_NAMES, ROOT_POS, ROOT_QUAT
+from estimation.evaluate import hinge_errors_deg
 
 TRUST_WEIGHTS: tuple[float, ...] = (0.0, 1.0)
 """Blends of a link's refinement with its start that the self-check chooses from by
@@ -108,19 +109,14 @@ def link_sq_errors(qpos: np.ndarray, truth: np.ndarray, link: int) -> np.ndarray
             hinges.
     """
     if link == 0:
-        rel = Rotation.from_quat(qpos[:, 3:7], scalar_first=True).inv() * Rotation.from_quat(
-            truth[:, 3:7], scalar_first=True
+        rel = Rotation.from_quat(qpos[:, ROOT_QUAT], scalar_first=True).inv() * Rotation.from_quat(
+            truth[:, ROOT_QUAT], scalar_first=True
         )
         ang = np.degrees(rel.magnitude())
-        pos = 100.0 * np.linalg.norm(qpos[:, :3] - truth[:, :3], axis=1) / _CM_PER_DEG
+        pos = 100.0 * np.linalg.norm(qpos[:, ROOT_POS] - truth[:, ROOT_POS], axis=1) / _CM_PER_DEG
         return ang**2 + pos**2
-    cols = np.arange(LINK_DOFS[link].start, LINK_DOFS[link].stop) + 1  # qpos = dof + 1
-    return (np.degrees(qpos[:, cols] - truth[:, cols]) ** 2).sum(1)
-
-
-def hinge_abs_deg(qpos: np.ndarray, truth: np.ndarray) -> float:
-    """Mean absolute hinge error (deg) over the 30 hinges and the frames given."""
-    return float(np.degrees(np.abs(qpos[:, 7:] - truth[:, 7:])).mean())
+    hinges = np.arange(LINK_DOFS[link].start, LINK_DOFS[link].stop) - HINGE_DOF
+    return (hinge_errors_deg(qpos, truth)[:, hinges] ** 2).sum(1)
 
 
 TRUST_UNITS: tuple[str, ...] = ("link", "hinge")
@@ -148,8 +144,7 @@ def unit_sq_errors(qpos: np.ndarray, truth: np.ndarray, name: str) -> np.ndarray
     """(F,) squared error (deg^2) of a link (:func:`link_sq_errors`) or of one hinge."""
     if name in LINK_NAMES:
         return link_sq_errors(qpos, truth, LINK_NAMES.index(name))
-    col = 7 + HINGE_NAMES.index(name)
-    return np.degrees(qpos[:, col] - truth[:, col]) ** 2
+    return hinge_errors_deg(qpos, truth)[:, HINGE_NAMES.index(name)] ** 2
 
 
 @dataclass(frozen=True)

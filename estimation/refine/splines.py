@@ -49,6 +49,7 @@ from scipy.spatial.transform import Rotation, RotationSpline
 
 from bodymodel.arrays import readonly
 from bodymodel.errors import InputError
+from bodymodel.rotations import continuous_quaternions
 from bodymodel.skeleton import NQ, NV
 
 N_CHANNELS = NV
@@ -241,23 +242,6 @@ class BezierSpline:
                 lo, hi = self.knots[seg], self.knots[seg + 1]
             out.append((float(lo), float(hi)))
         return out
-
-
-def continuous_quaternions(quat: np.ndarray) -> np.ndarray:
-    """(F, 4) the same rotations with signs chosen so that neighbours lie on one hemisphere.
-
-    A quaternion and its negative are one rotation; keeping consecutive frames on the same
-    side makes every difference between them take the short way, through any number of
-    turns (one global sign would flip wherever ``w`` crosses zero, twice per turn).
-    """
-    q = np.array(quat, dtype=np.float64, copy=True)
-    if len(q) > 1:
-        flips = np.einsum("ij,ij->i", q[1:], q[:-1]) < 0
-        sign = np.cumprod(np.where(flips, -1.0, 1.0))
-        q[1:] *= sign[:, None]
-    if len(q) and q[0, 0] < 0:
-        q *= -1.0
-    return q
 
 
 def turn_keys(frames: np.ndarray, quat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -183,7 +183,7 @@ def synthetic_landmarks(camera: Camera, body: Body, qpos: np.ndarray, px: float 
                         ) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
     """MediaPipe-like 2D landmarks of a known motion, spoilt as a pose model spoils them.
 
-    The body points of :data:`estimation.realvideo.keyframe_fit.BODY_POINTS` are projected through
+    The body points of :data:`estimation.body_points.BODY_POINTS` are projected through
     the camera; then Gaussian noise of ``px`` pixels per axis, a share ``outliers`` of
     landmarks replaced by a random pixel of the image (still confident), and a share
     ``swaps`` of frames whose left and right landmarks are exchanged.
@@ -197,7 +197,7 @@ def synthetic_landmarks(camera: Camera, body: Body, qpos: np.ndarray, px: float 
         ``(landmarks, confidence)``: (F, 33, 2) pixels (NaN for the landmarks no body
         point stands for) and (F, 33) confidence (0.9 where there is a landmark).
     """
-    from estimation.realvideo.keyframe_fit import BODY_POINTS, body_points
+    from estimation.body_points import BODY_POINTS, body_points
 
     rng = np.random.default_rng(seed)
     uv, _ = camera.project(body_points(body, qpos))
@@ -221,7 +221,7 @@ def synthetic_world_landmarks(camera: Camera, body: Body, qpos: np.ndarray, metr
                               seed: int = 0) -> np.ndarray:  # fmt: skip
     """MediaPipe-like metric 3D landmarks of a known motion (its world landmarks).
 
-    The body points of :data:`estimation.realvideo.keyframe_fit.BODY_POINTS` in the camera's axes
+    The body points of :data:`estimation.body_points.BODY_POINTS` in the camera's axes
     (x right, y down, z away from the camera), centred between the hips as MediaPipe
     centres them, plus Gaussian noise of ``metres`` per axis.
 
@@ -233,7 +233,7 @@ def synthetic_world_landmarks(camera: Camera, body: Body, qpos: np.ndarray, metr
     Returns:
         (F, 33, 3) metres (NaN for the landmarks no body point stands for).
     """
-    from estimation.realvideo.keyframe_fit import BODY_POINTS, POINT_NAMES, body_points
+    from estimation.body_points import BODY_POINTS, POINT_NAMES, body_points
 
     rng = np.random.default_rng(seed)
     world = body_points(body, qpos) @ camera.rotation  # camera axes

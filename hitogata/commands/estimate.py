@@ -111,8 +111,8 @@ def run(args: argparse.Namespace) -> int:
     from bodymodel.formats.motion_files import save_motion_npz
     from bodymodel.motion import Motion
     from bodymodel.poses import load_poses, pose_file_height
-    from bodymodel.video import VideoReader
-    from estimation.acquisition.keyframes import local_frames, validate_keyframes
+    from estimation.acquisition.frames import read_frames
+    from estimation.acquisition.keyframes import local_frames
     from estimation.refine.optimizer import EstimateSettings, estimate_motion
     from hitogata.cli_util import refuse_overwrite
 
@@ -132,45 +132,32 @@ def run(args: argparse.Namespace) -> int:
                                 landmark_direction_weight=args.direction_weight,
                                 cover=args.cover, luminance_robust=args.robust,
                                 **_spline_links(args.spline_links))  # fmt: skip
-    camera = Camera.load(args.camera)
     poses = load_poses(args.keyframes)
-    # a calibrated lens: the frames are undistorted at the file's size, then scaled
-    with VideoReader(args.video, scale=args.scale,
-                     camera=camera if camera.distortion else None) as video:  # fmt: skip
-        if args.scale != 1.0:
-            camera = camera.scaled(args.scale)
-        if video.size != camera.size:
-            raise InputError(
-                f"the camera is {camera.width}x{camera.height} but the video is "
-                f"{video.size[0]}x{video.size[1]}"
-            )
-        rng = validate_keyframes(poses, video.n_frames, video.fps)
-        if not rng.whole_video and not args.quiet:
-            print(f"note: estimating frames {rng.start}..{rng.stop - 1} (first to last keyframe) "
-                  f"of {rng.n_video}")  # fmt: skip
-        frames = video.read(rng.start, rng.stop)
-        fps = video.fps
+    video = read_frames(args.video, Camera.load(args.camera), args.scale, poses)
+    rng, camera = video.range, video.camera
+    if not rng.whole_video and not args.quiet:
+        print(f"note: estimating frames {rng.start}..{rng.stop - 1} (first to last keyframe) "
+              f"of {rng.n_video}")  # fmt: skip
     targets = masks = None
     if args.landmarks:
         from estimation.realvideo.landmarks import load_landmarks
-        from estimation.realvideo.sides import landmarks_with_consistent_sides
-        from estimation.refine.terms.landmark import targets_and_masks
+        from estimation.realvideo.pipeline import landmark_inputs
 
-        lm, _ = landmarks_with_consistent_sides(load_landmarks(args.landmarks))
+        lm = load_landmarks(args.landmarks)
         lm.check_video(args.video)
-        full = camera.scaled(1.0 / args.scale) if args.scale != 1.0 else camera
-        targets, masks = targets_and_masks(lm, full, camera, rng.start, rng.stop,
-                                           settings.landmark_sigma)  # fmt: skip
+        targets, masks = landmark_inputs(lm, video.source_camera, camera, rng.start, rng.stop,
+                                         settings.landmark_sigma)  # fmt: skip
     height = args.height
     if height is None:
         height = pose_file_height(args.keyframes) or 1.75
     if not 0.5 <= height <= 2.5:
         raise InputError(f"--height must be a stature in metres (0.5-2.5), got {height:g}")
     body = get_body(BodyParams(height_m=height))
-    res = estimate_motion(body, camera, frames, local_frames(poses, rng), poses.qpos, fps, settings,
+    res = estimate_motion(body, camera, video.images, local_frames(poses, rng), poses.qpos,
+                          video.fps, settings,
                           progress=not args.quiet, landmarks=targets, person_masks=masks,
                           key_weights=poses.weights)  # fmt: skip
-    motion = Motion.from_qpos(res.qpos, fps, body.params)
+    motion = Motion.from_qpos(res.qpos, video.fps, body.params)
     save_motion_npz(out, motion, start_frame=np.int64(rng.start),
                     key_frames=np.asarray(poses.frames, np.int64), method=np.str_(args.method))  # fmt: skip
     if report is not None:

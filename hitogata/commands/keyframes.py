@@ -49,38 +49,22 @@ def _frame_list(text: str) -> list[int]:
 
 
 def run(args: argparse.Namespace) -> int:
-    import time
-
     import numpy as np
 
-    from bodymodel.anthropometry import BodyParams
-    from bodymodel.body import get_body
-    from bodymodel.camera.calibration import undistort_pixels
     from bodymodel.camera.pinhole import Camera, camera_attitude
     from bodymodel.errors import InputError
     from bodymodel.fileio import check_output_path
-    from bodymodel.poses import PoseSet, save_poses
-    from estimation.acquisition.auto_keyframes import (
-        auto_keyframes,
-        every_keyframes,
-        listed_keyframes,
-    )
-    from estimation.realvideo.camera_guess import guess_camera, level_on_floor
-    from estimation.realvideo.keyframe_fit import FITTED_KEY_WEIGHT, fit_keyframes
+    from bodymodel.poses import save_poses
     from estimation.realvideo.landmarks import load_landmarks
-    from estimation.realvideo.sides import landmarks_with_consistent_sides
-    from estimation.realvideo.stature import stature_from_floor
+    from estimation.realvideo.pipeline import FLOOR, KeyframeChoice, keyframes_from_landmarks
     from hitogata.cli_util import refuse_overwrite
 
-    floor = args.height.strip().lower() == "floor"
-    if floor and args.camera_out:
-        raise InputError("--height floor needs a calibrated camera (--camera): a guessed "
-                         "camera's floor is where the feet are, so it cannot tell the stature")  # fmt: skip
-    try:
-        height = 1.75 if floor else float(args.height)
-    except ValueError:
-        raise InputError(f"--height must be metres or 'floor', got {args.height!r}") from None
-
+    stature: float | str = FLOOR
+    if args.height.strip().lower() != FLOOR:
+        try:
+            stature = float(args.height)
+        except ValueError:
+            raise InputError(f"--height must be metres or 'floor', got {args.height!r}") from None
     out = check_output_path(args.out, (".json",))
     refuse_overwrite(out, args.force)
     cam_out = None
@@ -89,52 +73,25 @@ def run(args: argparse.Namespace) -> int:
         refuse_overwrite(cam_out, args.force)
     lm = load_landmarks(args.landmarks)
     lm.check_video(args.video)
-    lm, swaps = landmarks_with_consistent_sides(lm)
-    if swaps:
-        print(f"note: left and right swapped back in {swaps} (frame, pass) pairs "
+    frames = None if args.frames is None else tuple(_frame_list(args.frames))
+    choice = KeyframeChoice(args.every, frames, args.auto)
+    camera = Camera.load(args.camera) if args.camera else None
+    fit = keyframes_from_landmarks(lm, choice, camera, stature, args.focal)
+    if fit.side_swaps:
+        print(f"note: left and right swapped back in {fit.side_swaps} (frame, pass) pairs "
               "(the whole body or a limb group)")
-    w, h = lm.image_size
-    if args.camera:
-        camera = Camera.load(args.camera)
-        if camera.size != (w, h):
-            raise InputError(f"the camera is {camera.width}x{camera.height} but the video is "
-                             f"{w}x{h}")  # fmt: skip
-    else:
-        camera = guess_camera(w, h, args.focal)
-    if args.every is not None:
-        frames = every_keyframes(lm.detected, args.every)
-    elif args.frames is not None:
-        frames = listed_keyframes(lm.detected, _frame_list(args.frames))
-    else:
-        frames = auto_keyframes(lm.landmarks, lm.confidence, lm.detected, args.auto)
-    if not 0.5 <= height <= 2.5:
-        raise InputError(f"--height must be a stature in metres (0.5-2.5), got {height:g}")
-    body = get_body(BodyParams(height_m=height))
-    pixels = undistort_pixels(camera, lm.landmarks[frames])
-    t0 = time.perf_counter()
-    fit = fit_keyframes(body, camera, pixels, lm.confidence[frames], lm.world[frames])
-    sec = (time.perf_counter() - t0) / len(frames)
-    qpos = fit.qpos
-    if floor:
-        height, qpos = stature_from_floor(camera, body, qpos)
-        if not 0.5 <= height <= 2.5:
-            raise InputError(f"--height floor: the feet on the floor make the person "
-                             f"{height:.2f} m tall; give the stature in metres")  # fmt: skip
-        print(f"stature from the floor: {height:.2f} m (the feet on z = 0; written to {out} "
-              "for hitogata estimate)")  # fmt: skip
+    if fit.from_floor:
+        print(f"stature from the floor: {fit.height_m:.2f} m (the feet on z = 0; written to "
+              f"{out} for hitogata estimate)")  # fmt: skip
     if cam_out is not None:
-        camera, qpos = level_on_floor(camera, body, qpos)
-        camera.save(cam_out)
-        z, pitch, roll = camera_attitude(camera)
-        print(f"wrote {cam_out}: guessed camera, focal {camera.fx:.0f} px, {z:.2f} m above the "
-              f"floor the feet stand on, pitch {pitch:+.1f} deg, roll {roll:+.1f} deg")  # fmt: skip
-    # fitted poses are starts a few degrees off, not an animator's exact poses: the
-    # estimate frees keyframes of weight below 1 (set one's weight to 1 to hold it)
-    save_poses(out, PoseSet(frames, qpos, np.ones(len(frames), bool),
-                            np.full(len(frames), FITTED_KEY_WEIGHT), lm.fps), height)  # fmt: skip
-    worst = int(np.argmax(fit.reprojection_px))
-    print(f"wrote {out}: {len(frames)} keyframes at frames {', '.join(map(str, frames))}; "
-          f"median reprojection {np.median(fit.reprojection_px):.1f} px (worst "
-          f"{fit.reprojection_px[worst]:.1f} px at frame {frames[worst]}), {sec:.2f} s per "
-          "keyframe")  # fmt: skip
+        fit.camera.save(cam_out)
+        z, pitch, roll = camera_attitude(fit.camera)
+        print(f"wrote {cam_out}: guessed camera, focal {fit.camera.fx:.0f} px, {z:.2f} m above "
+              f"the floor the feet stand on, pitch {pitch:+.1f} deg, roll {roll:+.1f} deg")  # fmt: skip
+    save_poses(out, fit.poses(), fit.height_m)
+    rep = fit.reprojection_px
+    worst = int(np.argmax(rep))
+    print(f"wrote {out}: {len(fit.frames)} keyframes at frames {', '.join(map(str, fit.frames))}; "
+          f"median reprojection {np.median(rep):.1f} px (worst {rep[worst]:.1f} px at frame "
+          f"{fit.frames[worst]}), {fit.seconds_per_key:.2f} s per keyframe")  # fmt: skip
     return 0

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from bodymodel.errors import InputError
-from estimation.evaluate import evaluate_qpos
+from estimation.evaluate import evaluate_qpos, hinge_error_deg, hinge_errors_deg
 from estimation.synthetic.synth import synthetic_walk
 
 
@@ -42,3 +42,24 @@ def test_frame_count_mismatch() -> None:
     q = np.asarray(synthetic_walk(10).qpos)
     with pytest.raises(InputError, match="frames"):
         evaluate_qpos(q[:5], q)
+
+
+def test_hinge_errors_go_the_short_way_round_and_are_exact_within_half_a_turn() -> None:
+    rng = np.random.default_rng(3)
+    truth = np.zeros((50, 37))
+    truth[:, 3] = 1.0
+    truth[:, 7:] = rng.uniform(-2.0, 2.0, (50, 30))
+    est = truth.copy()
+    est[:, 7:] += rng.uniform(-np.pi, np.pi, (50, 30))
+    # within half a turn the error is |a - b| to the last bit
+    assert np.array_equal(hinge_errors_deg(est, truth), np.degrees(np.abs(est[:, 7:] - truth[:, 7:])))
+    far = truth.copy()
+    far[:, 7] += np.radians(350.0)  # a whole turn less 10 degrees
+    far[:, 8] -= np.radians(190.0)
+    e = hinge_errors_deg(far, truth)
+    assert np.allclose(e[:, 0], 10.0) and np.allclose(e[:, 1], 170.0)
+    assert np.allclose(e[:, 2:], 0.0)
+    assert hinge_error_deg(far, truth) == pytest.approx(180.0 / 30)
+    # the benchmark metrics score with the same function
+    m = evaluate_qpos(far, truth)
+    assert m.hinge_deg == pytest.approx(180.0 / 30)

@@ -12,7 +12,7 @@ from bodymodel.body import get_body
 from bodymodel.camera.calibration import pick_camera, read_calibration
 from bodymodel.camera.pinhole import Camera, camera_attitude
 from bodymodel.poses import load_poses, pose_file_height
-from estimation.realvideo.keyframe_fit import POINT_NAMES, _Points
+from estimation.body_points import POINT_NAMES, BodyPoints
 from hitogata.cli import main
 
 TESTS = Path(__file__).resolve().parents[1]
@@ -34,7 +34,7 @@ def inputs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
 
 
 def _ankles(qpos: np.ndarray) -> np.ndarray:
-    pts = _Points(get_body())
+    pts = BodyPoints(get_body())
     i = [POINT_NAMES.index("ankle_l"), POINT_NAMES.index("ankle_r")]
     return np.stack([pts(q)[i] for q in qpos])
 
@@ -70,7 +70,7 @@ def test_the_stature_from_the_floor(inputs: dict, capsys: pytest.CaptureFixture)
     from bodymodel.anthropometry import BodyParams
 
     body = get_body(BodyParams(height_m=pose_file_height(out)))
-    pts = _Points(body)
+    pts = BodyPoints(body)
     i = [POINT_NAMES.index("ankle_l"), POINT_NAMES.index("ankle_r")]
     lowest = np.sort(np.stack([pts(q)[i] for q in load_poses(out).qpos])[..., 2].min(1))
     assert lowest[0] == pytest.approx(body.geometry.ankle_height, abs=1e-6)

@@ -12,7 +12,7 @@ from bodymodel.body import get_body
 from bodymodel.camera.pinhole import Camera
 from bodymodel.formats.motion_files import load_motion
 from bodymodel.poses import pose_file_height
-from estimation.realvideo.keyframe_fit import POINT_NAMES, _Points
+from estimation.body_points import POINT_NAMES, BodyPoints
 from estimation.realvideo.landmarks import load_landmarks
 from hitogata.cli import main
 
@@ -51,7 +51,7 @@ def test_estimate_follows_the_landmarks(real: dict, capsys: pytest.CaptureFixtur
     assert 1.5 < motion.body.height_m < 1.75
     lm = load_landmarks(real["lm"])
     cam = Camera.load(real["cam"])
-    pts = _Points(get_body(motion.body))
+    pts = BodyPoints(get_body(motion.body))
     joints = [POINT_NAMES.index(n) for n in ("elbow_l", "elbow_r", "knee_l", "knee_r")]
     mp_idx = [13, 14, 25, 26]
     uv = np.stack([cam.project(pts(q)[joints])[0] for q in np.asarray(motion.qpos)])

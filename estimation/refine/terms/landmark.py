@@ -30,26 +30,20 @@ ends; its sum is ``landmark_direction_weight`` times the mean squared saturated 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
-import cv2
 import numpy as np
 
 from bodymodel.body import Body
-from bodymodel.camera.calibration import undistort_maps, undistort_pixels
 from bodymodel.camera.pinhole import Camera
 from bodymodel.errors import InputError
 from bodymodel.skeleton import LINK_NAMES
-from estimation.realvideo.keyframe_fit import (
+from estimation.body_points import (
     BONES,
     POINT_NAMES,
     bone_directions,
     landmark_targets,
     point_offsets,
 )
-
-if TYPE_CHECKING:
-    from estimation.realvideo.landmarks import Landmarks
 
 LINK_POINTS: dict[str, tuple[str, ...]] = {
     "pelvis": ("hip_l", "hip_r", "shoulder_l", "shoulder_r"),
@@ -64,7 +58,7 @@ LINK_POINTS: dict[str, tuple[str, ...]] = {
     "thigh_r": ("knee_r",),
     "shank_r": ("ankle_r",),
 }
-"""The body points (:data:`~estimation.realvideo.keyframe_fit.POINT_NAMES`) each link's solve fits."""
+"""The body points (:data:`~estimation.body_points.POINT_NAMES`) each link's solve fits."""
 
 LINK_BONES: dict[str, tuple[tuple[str, str], ...]] = {
     "pelvis": (("hip_r", "hip_l"), ("hip_l", "shoulder_l"), ("hip_r", "shoulder_r")),
@@ -79,7 +73,7 @@ LINK_BONES: dict[str, tuple[tuple[str, str], ...]] = {
     "thigh_r": (("hip_r", "knee_r"),),
     "shank_r": (("knee_r", "ankle_r"),),
 }
-"""The bones (:data:`~estimation.realvideo.keyframe_fit.BONES`, from one body point to another)
+"""The bones (:data:`~estimation.body_points.BONES`, from one body point to another)
 whose 3D direction each link's solve fits; both ends move rigidly with the link."""
 
 
@@ -126,38 +120,6 @@ class LandmarkTargets:
         if not sigma > 0:
             raise InputError(f"landmark_sigma must be > 0, got {sigma}")
         return cls(px, np.sqrt(conf), float(sigma * np.median(spread)), dirs, dir_w)
-
-
-def targets_and_masks(lm: Landmarks, source_camera: Camera, camera: Camera, start: int,
-                      stop: int, sigma: float) -> tuple[LandmarkTargets, np.ndarray]:  # fmt: skip
-    """The landmark targets and person masks of frames ``start..stop-1`` for estimation.
-
-    Args:
-        lm: the video's landmarks (source pixels).
-        source_camera: the camera at the video's own size (its distortion is removed
-            from the landmarks and the masks, as from the frames).
-        camera: the estimation's camera (the source camera scaled).
-        start: first frame.
-        stop: one past the last.
-        sigma: ``EstimateSettings.landmark_sigma``.
-
-    Returns:
-        ``(targets, masks)``: the targets at the estimation's size and (F, H, W) bool
-        masks (False where the person was not detected).
-    """
-    sl = slice(start, stop)
-    px = undistort_pixels(source_camera, lm.landmarks[sl])
-    sx, sy = camera.width / source_camera.width, camera.height / source_camera.height
-    px = (px + 0.5) * np.array([sx, sy]) - 0.5  # cv2.resize's pixel centres
-    targets = LandmarkTargets.from_landmarks(px, lm.confidence[sl], sigma, world=lm.world[sl])
-    masks = np.stack([cv2.resize(m, camera.size, interpolation=cv2.INTER_LINEAR) >= 128
-                      for m in lm.mask[sl]])  # fmt: skip
-    maps = undistort_maps(camera)
-    if maps is not None:
-        masks = np.stack([cv2.remap(m.astype(np.uint8), *maps, cv2.INTER_NEAREST) > 0
-                          for m in masks])  # fmt: skip
-    masks[~lm.detected[sl]] = False
-    return targets, masks
 
 
 def link_point_indices(link: int) -> np.ndarray:

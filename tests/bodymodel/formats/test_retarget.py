@@ -14,8 +14,9 @@ from bodymodel.body import get_body
 from bodymodel.errors import InputError
 from bodymodel.formats.bvh import parse_bvh_text, read_bvh
 from bodymodel.formats.name_maps import BUILTIN_MAPS, PLAIN, detect_map, load_name_map
-from bodymodel.formats.retarget import euler_xyz, import_motion, min_rotation, retarget
+from bodymodel.formats.retarget import import_motion, retarget
 from bodymodel.formats.source_skeleton import SourceSkeleton
+from bodymodel.rotations import euler_xyz, min_rotation
 from bodymodel.skeleton import HINGE_NAMES
 
 DATA = Path(__file__).resolve().parents[2] / "data" / "motions"

@@ -11,14 +11,8 @@ from bodymodel.body import get_body
 from bodymodel.camera.pinhole import Camera
 from bodymodel.errors import InputError
 from bodymodel.formats.retarget import import_motion
-from estimation.realvideo.keyframe_fit import (
-    BODY_POINTS,
-    POINT_NAMES,
-    _Points,
-    fit_keyframes,
-    fit_pose,
-    landmark_targets,
-)
+from estimation.body_points import BODY_POINTS, POINT_NAMES, BodyPoints, landmark_targets
+from estimation.realvideo.keyframe_fit import fit_keyframes, fit_pose
 
 DATA = Path(__file__).resolve().parents[2] / "data" / "motions"
 
@@ -39,7 +33,7 @@ def _landmarks(scene: dict, q: np.ndarray, px: float, m: float, seed: int = 0
     """MediaPipe-like arrays from the true body points: (33, 2), (33,), (33, 3), (13, 3)."""
     rng = np.random.default_rng(seed)
     cam = scene["camera"]
-    p = _Points(scene["body"])(q)
+    p = BodyPoints(scene["body"])(q)
     uv, _ = cam.project(p)
     hips = p[[POINT_NAMES.index("hip_l"), POINT_NAMES.index("hip_r")]].mean(0)
     pc = (p - hips) @ cam.rotation
@@ -71,7 +65,7 @@ def test_fit_reprojects_and_finds_the_pose(scene: dict) -> None:
                         np.stack([d[1] for d in data]), np.stack([d[2] for d in data]))  # fmt: skip
     assert res.qpos.shape == (2, 37) and res.used.all()
     assert (res.reprojection_px < 4.0).all(), res.reprojection_px
-    pts = _Points(scene["body"])
+    pts = BodyPoints(scene["body"])
     hip = [POINT_NAMES.index("hip_l"), POINT_NAMES.index("hip_r")]
     for q, (_, _, _, p_true) in zip(res.qpos, data):
         p = pts(q)
@@ -83,7 +77,7 @@ def test_fit_reprojects_and_finds_the_pose(scene: dict) -> None:
 def test_the_3d_landmarks_settle_what_one_view_cannot(scene: dict) -> None:
     q = np.asarray(scene["motion"].qpos)[40]
     lm, conf, world, p_true = _landmarks(scene, q, px=2.0, m=0.03)
-    pts = _Points(scene["body"])
+    pts = BodyPoints(scene["body"])
     with_3d = pts(fit_pose(scene["body"], scene["camera"], lm, conf, world)[0])
     without = pts(fit_pose(scene["body"], scene["camera"], lm, conf, None)[0])
     err3d = np.linalg.norm(with_3d - p_true, axis=1).mean()

@@ -9,7 +9,7 @@ from bodymodel.anthropometry import BodyParams
 from bodymodel.body import get_body
 from bodymodel.camera.pinhole import Camera
 from bodymodel.errors import InputError
-from estimation.realvideo.keyframe_fit import _Points
+from estimation.body_points import BodyPoints
 from estimation.realvideo.stature import floor_scale, scaled_poses
 
 
@@ -29,9 +29,9 @@ def test_a_scaled_body_projects_to_the_same_pixels() -> None:
     cam = _camera()
     q = _standing(1.75)
     s = 0.9
-    a = cam.project(np.stack([_Points(get_body())(x) for x in q]))[0]
+    a = cam.project(np.stack([BodyPoints(get_body())(x) for x in q]))[0]
     short = get_body(BodyParams(height_m=1.75 * s))
-    b = cam.project(np.stack([_Points(short)(x) for x in scaled_poses(cam, q, s)]))[0]
+    b = cam.project(np.stack([BodyPoints(short)(x) for x in scaled_poses(cam, q, s)]))[0]
     np.testing.assert_allclose(a, b, atol=1e-9)
 
 

@@ -14,8 +14,8 @@ from bodymodel.body import get_body
 from bodymodel.camera.pinhole import Camera
 from bodymodel.kinematics import link_poses
 from bodymodel.render import BodyRenderer
+from bodymodel.rotations import hinge_matrices
 from bodymodel.skeleton import LINK_NAMES
-from estimation.refine.link_problem import _axis_rotations
 from estimation.refine.occlusion import (
     DepthCache,
     descendants,
@@ -46,7 +46,7 @@ def test_hinge_rotation_order_matches_mujoco() -> None:
     _, rot = link_poses(body, q)
     i = LINK_NAMES.index("shank_r")
     parent = LINK_NAMES.index("thigh_r")
-    ours = rot[0, parent] @ _axis_rotations(q[None, 7 + 27 : 7 + 30])[0]
+    ours = rot[0, parent] @ hinge_matrices(q[None, 7 + 27 : 7 + 30])[0]
     assert np.allclose(ours, rot[0, i], atol=1e-12)
 
 

@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from estimation.evaluate import hinge_error_deg
 from estimation.refine.self_check import (
     SelfCheck,
     choose_weight,
     held_out_folds,
-    hinge_abs_deg,
     link_sq_errors,
     vetoed,
 )
@@ -58,7 +58,7 @@ def test_link_errors_in_degrees_and_centimetres() -> None:
     est[:, 0] = 0.03  # the pelvis 3 cm off and turned 4 deg
     est[:, 3:7] = Rotation.from_euler("z", 4.0, degrees=True).as_quat(scalar_first=True)
     assert link_sq_errors(est, truth, 0) == pytest.approx([25.0, 25.0])
-    assert hinge_abs_deg(est, truth) == pytest.approx(2.0 / 30)
+    assert hinge_error_deg(est, truth) == pytest.approx(2.0 / 30)
 
 
 def test_the_veto_weighs_the_cross_fitted_choices_against_the_spline() -> None:

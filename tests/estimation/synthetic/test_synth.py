@@ -88,14 +88,14 @@ def test_synthesise_writes_video_camera_keyframes_truth(tmp_path: Path) -> None:
 def test_synthetic_landmarks_are_the_projected_joints_spoilt_as_asked() -> None:
     from bodymodel.body import get_body
     from bodymodel.camera.pinhole import Camera
-    from estimation.realvideo.keyframe_fit import POINT_NAMES, _Points
+    from estimation.body_points import POINT_NAMES, BodyPoints
     from estimation.synthetic.synth import synthetic_landmarks
 
     body = get_body()
     cam = Camera.look_at((3.0, 0.0, 1.0), (0.0, 0.0, 0.9), width=320, height=240)
     q = np.tile(body.standing_qpos(), (200, 1))
     exact, conf = synthetic_landmarks(cam, body, q)
-    knee = cam.project(_Points(body)(q[0])[POINT_NAMES.index("knee_l")])[0]
+    knee = cam.project(BodyPoints(body)(q[0])[POINT_NAMES.index("knee_l")])[0]
     assert np.allclose(exact[:, 25], knee) and conf[0, 25] == 0.9 and np.isnan(exact[0, 0]).all()
     noisy, _ = synthetic_landmarks(cam, body, q, px=2.0, seed=3)
     assert abs(np.nanstd(noisy - exact) - 2.0) < 0.1

@@ -13,8 +13,8 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 from bodymodel.body import get_body
 from bodymodel.kinematics import link_poses
 from bodymodel.skeleton import LINK_NAMES
+from estimation.body_points import BODY_POINTS, BodyPoints
 from estimation.evaluate import evaluate_qpos
-from estimation.realvideo.keyframe_fit import BODY_POINTS, _Points
 from estimation.refine.optimizer import EstimateSettings, estimate_motion
 from estimation.refine.terms.landmark import (
     LINK_POINTS,
@@ -40,7 +40,7 @@ def test_points_ride_on_their_links(walk: dict) -> None:
     body = get_body()
     q = walk["truth"][:5]
     pos, rot = link_poses(body, q)
-    world = np.stack([_Points(body)(x) for x in q])
+    world = np.stack([BodyPoints(body)(x) for x in q])
     for link in range(len(LINK_NAMES)):
         local = points_in_link_frame(body, pos, rot, link)
         back = np.einsum("fij,fnj->fni", rot[:, link], local) + pos[:, link, None]

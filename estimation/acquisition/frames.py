@@ -1,0 +1,72 @@
+"""The frames an estimate works on: read, undistorted, scaled, cut to the keyframes.
+
+Image acquisition (part 10 of the patent's Fig. 1) for estimation: the video's frames as
+luminance at the estimation's size, through the calibrated camera's lens model, over
+the range from the first to the last keyframe (:mod:`estimation.acquisition.keyframes`).
+``hitogata estimate`` and the benchmarks read their frames here.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+import numpy as np
+
+from bodymodel.camera.pinhole import Camera
+from bodymodel.errors import InputError
+from bodymodel.poses import PoseSet
+from bodymodel.video import VideoReader
+from estimation.acquisition.keyframes import KeyframeRange, validate_keyframes
+
+
+@dataclass(frozen=True)
+class EstimationFrames:
+    """What an estimate reads of its video.
+
+    Attributes:
+        images: (F, H, W) float32 luminance in [0, 1] at the estimation's size.
+        fps: frame rate (frames/s).
+        camera: the camera of ``images`` (the video's camera scaled).
+        source_camera: the camera at the video's own size, as given.
+        range: the video frames ``images`` covers.
+    """
+
+    images: np.ndarray
+    fps: float
+    camera: Camera
+    source_camera: Camera
+    range: KeyframeRange
+
+
+def read_frames(video: str | os.PathLike, camera: Camera, scale: float = 1.0,
+                keyframes: PoseSet | None = None) -> EstimationFrames:  # fmt: skip
+    """The frames of ``video`` filmed by ``camera``, for estimation.
+
+    Args:
+        video: any file ffmpeg reads.
+        camera: its camera at the file's size; a lens with distortion is undistorted
+            (each frame remapped to the pinhole) before scaling.
+        scale: downscale factor in (0, 1] of frames and camera.
+        keyframes: the keyframes; the frames from the first to the last are read (and
+            the keyframes checked against the video). None reads every frame.
+
+    Raises:
+        InputError: an unreadable video, a camera of another size, keyframes outside
+            the video or at another frame rate.
+    """
+    with VideoReader(video, scale=scale,
+                     camera=camera if camera.distortion else None) as reader:  # fmt: skip
+        small = camera.scaled(scale) if scale != 1.0 else camera
+        if reader.size != small.size:
+            raise InputError(
+                f"the camera is {small.width}x{small.height} but the video is "
+                f"{reader.size[0]}x{reader.size[1]}"
+            )
+        if keyframes is None:
+            rng = KeyframeRange(0, reader.n_frames, reader.n_frames)
+        else:
+            rng = validate_keyframes(keyframes, reader.n_frames, reader.fps)
+        images = reader.read(rng.start, rng.stop)
+        fps = reader.fps
+    return EstimationFrames(images, fps, small, camera, rng)
