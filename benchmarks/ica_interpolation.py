@@ -16,25 +16,26 @@ short for a 30-signal covariance on half a clip) the other four clips stacked, p
 the whole clip. Error: mean |predicted - true| (deg) over held-out frames (between the
 first and last keyframe) and over the hinges that move in that clip (std > 1 deg).
 
-Run: ``python benchmarks/ica_interpolation.py [--clips NAME ...]`` (a few minutes).
+Run from the repository root: ``python -m benchmarks.ica_interpolation [--clips NAME ...]``
+(a few minutes).
 """
 
 from __future__ import annotations
 
 import argparse
 import time
-from pathlib import Path
 
 import numpy as np
 
+from benchmarks.cases import DATA
+from bodymodel import Motion
 from bodymodel.formats.retarget import import_motion
-from bodymodel.motion import Motion
 from bodymodel.poses import poses_from_motion
+from estimation.evaluate import hinge_errors_deg
 from ica.interpolation import interpolate
 from ica.model import MotionICA
 from ica.priors import fit_priors
 
-DATA = Path(__file__).resolve().parents[1] / "tests" / "data" / "motions"
 CLIPS = {
     "cmu_playground": ("cmu_playground.amc", {"asf": DATA / "cmu_playground.asf", "fps": 30}),
     "mocapbank_sample": ("mocapbank_sample.bvh", {}),
@@ -56,10 +57,11 @@ MODES = (
 
 
 def held_error_deg(pred: Motion, truth: Motion, keys: np.ndarray, cols: np.ndarray) -> float:
+    """Mean absolute error (deg) of hinges ``cols`` on the frames that are not ``keys``."""
     n = pred.n_frames
     held = ~np.isin(np.arange(n), keys)
-    d = pred.hinges[held][:, cols] - truth.hinges[:n][held][:, cols]
-    return float(np.degrees(np.abs(d)).mean())
+    err = hinge_errors_deg(np.asarray(pred.qpos)[held], np.asarray(truth.qpos)[:n][held])
+    return float(err[:, cols].mean())
 
 
 def run_clip(name: str, motions: dict[str, Motion]) -> dict[str, dict[int, float]]:
@@ -105,7 +107,8 @@ def run_clip(name: str, motions: dict[str, Motion]) -> dict[str, dict[int, float
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="python -m benchmarks.ica_interpolation",
+                                     description=__doc__.splitlines()[0])  # fmt: skip
     parser.add_argument("--clips", nargs="*", default=list(CLIPS), choices=list(CLIPS))
     args = parser.parse_args()
     t0 = time.perf_counter()

@@ -1,9 +1,9 @@
 """Inverse dynamics speed: a Python loop over ``mj_inverse`` against the vectorised branch
 Newton-Euler, microseconds per frame on random states.
 
-Run: ``python benchmarks/inverse_dynamics.py [--repeats 5]``. Each figure is the best of
-``repeats`` runs (the least disturbed by other work on the machine); both methods run in
-the same process, alternately, on the same states.
+Run from the repository root: ``python -m benchmarks.inverse_dynamics [--repeats 5]``.
+Each figure is the best of ``repeats`` runs (the least disturbed by other work on the
+machine); both methods run in the same process, alternately, on the same states.
 """
 
 from __future__ import annotations
@@ -16,20 +16,22 @@ import mujoco
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from bodymodel.body import get_body
+from bodymodel import get_body
 from bodymodel.dynamics.inverse import inverse_dynamics_states
 from bodymodel.ranges import joint_range_deg
-from bodymodel.skeleton import HINGE_NAMES
+from bodymodel.skeleton import HINGE_NAMES, HINGES, NQ, NV, ROOT_POS, ROOT_QUAT
 
 
 def random_states(n: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``n`` random (qpos (n, 37), qvel (n, 36), qacc (n, 36)): the root within 2 m of
+    the origin at any orientation, the hinges within their ranges."""
     rng = np.random.default_rng(seed)
-    qpos = np.empty((n, 37))
-    qpos[:, 0:3] = rng.uniform(-2.0, 2.0, (n, 3))
-    qpos[:, 3:7] = Rotation.random(n, random_state=rng).as_quat(scalar_first=True)
+    qpos = np.empty((n, NQ))
+    qpos[:, ROOT_POS] = rng.uniform(-2.0, 2.0, (n, 3))
+    qpos[:, ROOT_QUAT] = Rotation.random(n, random_state=rng).as_quat(scalar_first=True)
     lo, hi = np.deg2rad(np.array([joint_range_deg(h) for h in HINGE_NAMES])).T
-    qpos[:, 7:] = rng.uniform(lo, hi, (n, 30))
-    return qpos, rng.normal(0.0, 3.0, (n, 36)), rng.normal(0.0, 30.0, (n, 36))
+    qpos[:, HINGES] = rng.uniform(lo, hi, (n, len(HINGE_NAMES)))
+    return qpos, rng.normal(0.0, 3.0, (n, NV)), rng.normal(0.0, 30.0, (n, NV))
 
 
 def elapsed(fn, *args) -> float:
@@ -40,7 +42,8 @@ def elapsed(fn, *args) -> float:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="python -m benchmarks.inverse_dynamics",
+                                     description=__doc__.splitlines()[0])  # fmt: skip
     parser.add_argument("--repeats", type=int, default=5, help="runs per figure (best kept)")
     parser.add_argument("--fixed-base", action="store_true", help="the patent's fixed base")
     args = parser.parse_args()

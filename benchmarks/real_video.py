@@ -1,22 +1,27 @@
 """Motion from one real camera, measured against the other calibrated cameras.
 
 The Pose2Sim single-person recording (three synchronised, calibrated views, 60 fps, 100
-frames; ``../shared/video/pose2sim_single_person``, BSD-3) is estimated from one view at
-a time, the way a user would run it:
+frames; ``../shared/video/pose2sim_single_person``, BSD-3; not in the repository: give
+its folder with ``--data``) is estimated from one view at a time, the way a user runs
+it, through the library's one real-video path (:mod:`estimation.realvideo.pipeline`):
 
 1. ``hitogata landmarks`` on every view (BlazePose on LiteRT, cached per video);
 2. ``hitogata camera --from Calib.toml`` for the input view (its lens undistorted);
-3. ``hitogata keyframes --auto N --height floor`` on the input view (the body fitted to
-   its landmarks, its stature the one that puts the feet on the lab's floor);
-4. ``hitogata estimate --landmarks`` on the input view at ``--scale``.
+3. ``hitogata keyframes --auto N --height floor`` on the input view
+   (:func:`~estimation.realvideo.pipeline.keyframes_from_landmarks`: left and right
+   kept apart, the keyframes chosen, the body fitted to their landmarks, its stature
+   the one that puts the feet on the lab's floor);
+4. ``hitogata estimate --landmarks`` on the input view at ``--scale``
+   (:func:`~estimation.acquisition.read_frames`,
+   :func:`~estimation.realvideo.pipeline.landmark_inputs`).
 
 **The reference** is triangulated from the *other* views' 2D landmarks (undistorted,
 confidence above 0.5, linear triangulation): with two views left there is no third to
 outvote a wrong one, so a point is kept only where it reprojects within ``--max-px`` of
 both views' landmarks and the two rays meet at an angle of at least 5 degrees. Every
-view's landmarks get the left/right fix of :mod:`estimation.realvideo.sides` first (in cam02 the
-pose model names the whole body wrongly for 36 frames; uncorrected, those frames
-spoil the reference of the other two views).
+view's landmarks get the left/right fix of :mod:`estimation.realvideo.sides` first (in
+cam02 the pose model names the whole body wrongly for 36 frames; uncorrected, those
+frames spoil the reference of the other two views).
 
 **Scored**, on the 12 joints (shoulders, elbows, wrists, hips, knees, ankles) and the
 frames with a reference:
@@ -32,15 +37,17 @@ axes to the world), the spline through the automatic keyframes, and the full est
 Also the estimate's reprojection error in the views it did not see (median pixels
 against their landmarks) and the seconds per frame of each stage.
 
-    python benchmarks/real_video.py                     # every view in turn
-    python benchmarks/real_video.py --views cam01 --auto 8 --scale 0.25
+Run from the repository root:
+
+    python -m benchmarks.real_video                     # every view in turn
+    python -m benchmarks.real_video --views cam01 --auto 8 --scale 0.25
+    python -m benchmarks.real_video --height 1.75 --json real_video_height175.json
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 import time
 from dataclasses import replace
@@ -49,32 +56,34 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-os.environ.setdefault("MUJOCO_GL", "egl")
-_HERE = Path(__file__).resolve().parent
-sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
+from bodymodel import BodyParams, get_body
+from bodymodel.camera.calibration import read_calibration, undistort_pixels
+from bodymodel.camera.pinhole import Camera
+from estimation.acquisition import local_frames, read_frames
+from estimation.body_points import POINT_NAMES, body_points
+from estimation.realvideo import (
+    FLOOR,
+    KeyframeChoice,
+    extract_landmarks,
+    keyframes_from_landmarks,
+    landmark_inputs,
+    landmarks_with_consistent_sides,
+)
+from estimation.refine import EstimateSettings, estimate_motion
 
-from bodymodel.anthropometry import BodyParams  # noqa: E402
-from bodymodel.body import get_body  # noqa: E402
-from bodymodel.camera.calibration import read_calibration, undistort_pixels  # noqa: E402
-from bodymodel.camera.pinhole import Camera  # noqa: E402
-from bodymodel.video import VideoReader  # noqa: E402
-from estimation.acquisition.auto_keyframes import auto_keyframes, every_keyframes  # noqa: E402
-from estimation.body_points import POINT_NAMES, body_points  # noqa: E402
-from estimation.realvideo.keyframe_fit import FITTED_KEY_WEIGHT, fit_keyframes  # noqa: E402
-from estimation.realvideo.landmarks import extract_landmarks  # noqa: E402
-from estimation.realvideo.sides import landmarks_with_consistent_sides  # noqa: E402
-from estimation.realvideo.stature import scaled_poses, stature_from_floor  # noqa: E402
-from estimation.refine.optimizer import EstimateSettings, estimate_motion  # noqa: E402
-from estimation.refine.terms.landmark import targets_and_masks  # noqa: E402
-
-DATA = _HERE.parent.parent / "shared" / "video" / "pose2sim_single_person"
+DATA = Path(__file__).resolve().parents[2] / "shared" / "video" / "pose2sim_single_person"
+"""Where the recording lies beside the repository (``../shared``)."""
 JOINTS = ("shoulder_l", "shoulder_r", "elbow_l", "elbow_r", "wrist_l", "wrist_r", "hip_l",
           "hip_r", "knee_l", "knee_r", "ankle_l", "ankle_r")  # fmt: skip
+"""The 12 joints scored."""
 MP_INDEX = {"shoulder_l": 11, "shoulder_r": 12, "elbow_l": 13, "elbow_r": 14, "wrist_l": 15,
             "wrist_r": 16, "hip_l": 23, "hip_r": 24, "knee_l": 25, "knee_r": 26, "ankle_l": 27,
             "ankle_r": 28}  # fmt: skip
-_J = [MP_INDEX[j] for j in JOINTS]
-_P = [POINT_NAMES.index(j) for j in JOINTS]
+"""Each joint's index among the pose model's 33 landmarks."""
+LANDMARKS = [MP_INDEX[j] for j in JOINTS]
+"""The landmark indices of :data:`JOINTS`."""
+JOINT_POINTS = [POINT_NAMES.index(j) for j in JOINTS]
+"""The body-point indices (:data:`estimation.body_points.POINT_NAMES`) of :data:`JOINTS`."""
 _HIPS = [JOINTS.index("hip_l"), JOINTS.index("hip_r")]
 
 
@@ -132,30 +141,48 @@ def procrustes_error(pred: np.ndarray, ref: np.ndarray) -> np.ndarray:
     return out
 
 
+def _root_aligned(x: np.ndarray) -> np.ndarray:
+    """(F, 12, 3) joints with the hips' centre moved to the origin."""
+    return x - x[:, _HIPS].mean(1, keepdims=True)
+
+
 def scores(pred: np.ndarray, ref: np.ndarray) -> dict[str, float]:
     """MPJPE, root-aligned MPJPE and PA-MPJPE (mm) of (F, 12, 3) against the reference."""
     err = np.linalg.norm(pred - ref, axis=-1)
-    root = lambda x: x - x[:, _HIPS].mean(1, keepdims=True)  # noqa: E731
-    rel = np.linalg.norm(root(pred) - root(ref), axis=-1)
+    rel = np.linalg.norm(_root_aligned(pred) - _root_aligned(ref), axis=-1)
     return {"mpjpe_mm": float(np.nanmean(err) * 1e3), "root_mpjpe_mm": float(np.nanmean(rel) * 1e3),
             "pa_mpjpe_mm": float(np.nanmean(procrustes_error(pred, ref)) * 1e3)}  # fmt: skip
 
 
-def run_view(view: str, data: Path, auto: int | str, scale: float, max_px: float,
+def run_view(view: str, data: Path, choice: KeyframeChoice, scale: float, max_px: float,
              settings: EstimateSettings | None = None, save: Path | None = None,
-             key_weight: float = FITTED_KEY_WEIGHT, height: str = "floor") -> dict:  # fmt: skip
+             key_weight: float | None = None, height: float | str = FLOOR) -> dict:  # fmt: skip
+    """One row: ``view`` estimated as the commands estimate it, scored against the
+    reference of the other views.
+
+    Args:
+        view: the input view (``camNN``).
+        data: the folder with ``Calib.toml`` and ``camNN.mp4``.
+        choice: the keyframes (``hitogata keyframes --auto/--every``).
+        scale: the estimation's scale (``hitogata estimate --scale``).
+        max_px: the reference's largest reprojection error (pixels).
+        settings: the estimate's settings (default the defaults).
+        save: write the joints of each to ``save/VIEW.npz``.
+        key_weight: the keyframes' weight; None: as ``hitogata keyframes`` writes them.
+        height: the stature (m), or ``"floor"`` (``--height``).
+    """
     cams = {c.name: c.camera for c in read_calibration(data / "Calib.toml")}
     names = sorted(cams)
     t = {}
+    raw = {}
     lms = {}
     for name in names:
         run = extract_landmarks(data / f"{name}.mp4")
+        raw[name] = run.landmarks
         # every view is cleaned as the commands clean their input: a view whose pose
         # model swaps left and right would otherwise spoil the reference
         lms[name], swaps = landmarks_with_consistent_sides(run.landmarks)
         t[f"side_swaps_{name}"] = swaps
-        if name == view:
-            raw_world = run.landmarks.world
         t[f"landmarks_{name}"] = run.seconds_per_frame if not run.cached else None
     lm = lms[view]
     # a calibration says its image size; the video's is the one the pixels are in
@@ -167,52 +194,40 @@ def run_view(view: str, data: Path, auto: int | str, scale: float, max_px: float
     for n in others:
         c = sized[n]
         ocams.append(replace(c, distortion=()))  # the pixels below are undistorted
-        opix.append(undistort_pixels(c, lms[n].landmarks[:, _J]))
-        oconf.append(np.nan_to_num(lms[n].confidence[:, _J]))
+        opix.append(undistort_pixels(c, lms[n].landmarks[:, LANDMARKS]))
+        oconf.append(np.nan_to_num(lms[n].confidence[:, LANDMARKS]))
     ref = triangulate(ocams, opix, oconf, max_px)
-    # keyframes
-    body = get_body()
-    if isinstance(auto, str):  # "every:K"
-        keys = every_keyframes(lm.detected, int(auto.split(":")[1]))
-    else:
-        keys = auto_keyframes(lm.landmarks, lm.confidence, lm.detected, auto)
+    # hitogata keyframes: the pose model's landmarks as it gave them
+    fit = keyframes_from_landmarks(raw[view], choice, cam, height)
+    keys = fit.frames
     if keys[0] != 0 or keys[-1] != lm.n_frames - 1:
         raise SystemExit(f"{view}: the person is not found in the first or last frame")
-    t0 = time.perf_counter()
-    fit = fit_keyframes(body, cam, undistort_pixels(cam, lm.landmarks[keys]),
-                        lm.confidence[keys], lm.world[keys])  # fmt: skip
-    t["keyframes_s_per_key"] = (time.perf_counter() - t0) / len(keys)
-    if height == "floor":  # as hitogata keyframes --height floor
-        stature, key_qpos = stature_from_floor(cam, body, fit.qpos)
-    else:
-        stature = float(height)
-        key_qpos = scaled_poses(cam, fit.qpos, stature / body.params.height_m)
-    body = get_body(BodyParams(height_m=stature))
-    # estimate
-    small = cam.scaled(scale)
+    t["keyframes_s_per_key"] = fit.seconds_per_key
+    poses = fit.poses()
+    if key_weight is not None:
+        poses = replace(poses, weights=np.full(len(keys), key_weight))
+    # hitogata estimate --landmarks: the body at the keyframe file's stature
     settings = settings or EstimateSettings()
-    with VideoReader(
-        data / f"{view}.mp4", scale=scale, camera=cam if cam.distortion else None
-    ) as v:
-        if v.source_size != cam.size:
-            raise SystemExit(f"{view}: video {v.source_size} and camera {cam.size} differ")
-        frames = v.read()
-        fps = v.fps
-    targets, masks = targets_and_masks(lm, cam, small, 0, lm.n_frames, settings.landmark_sigma)
+    body = get_body(BodyParams(height_m=fit.height_m))
+    video = read_frames(data / f"{view}.mp4", cam, scale, poses)
+    rng = video.range
+    targets, masks = landmark_inputs(raw[view], video.source_camera, video.camera, rng.start,
+                                     rng.stop, settings.landmark_sigma)  # fmt: skip
     t0 = time.perf_counter()
-    key_w = np.full(len(keys), key_weight)  # as hitogata keyframes writes them
-    est = estimate_motion(body, small, frames, keys, key_qpos, fps, settings, landmarks=targets,
-                          person_masks=masks, key_weights=key_w)  # fmt: skip
+    est = estimate_motion(body, video.camera, video.images, local_frames(poses, rng), poses.qpos,
+                          video.fps, settings, landmarks=targets, person_masks=masks,
+                          key_weights=poses.weights)  # fmt: skip
     t["estimate_s_per_frame"] = (time.perf_counter() - t0) / lm.n_frames
-    ours = body_points(body, est.qpos)[:, _P]
-    spline = body_points(body, est.spline_qpos)[:, _P]
+    ours = body_points(body, est.qpos)[:, JOINT_POINTS]
+    spline = body_points(body, est.spline_qpos)[:, JOINT_POINTS]
+
     # the peer: the model's world landmarks (camera axes, hips at 0) turned to the world,
     # as the model gave them and with the left/right fix the estimate's input had
     def placed(world: np.ndarray) -> np.ndarray:
-        p = world[:, _J] @ cam.rotation.T
+        p = world[:, LANDMARKS] @ cam.rotation.T
         return p + (ref[:, _HIPS].mean(1) - p[:, _HIPS].mean(1))[:, None]  # on the hips
 
-    peer, peer_fixed = placed(raw_world), placed(lm.world)
+    peer, peer_fixed = placed(raw[view].world), placed(lm.world)
     row = {"view": view, "keyframes": keys.tolist(), "height_m": body.params.height_m, "frames_scored":
            int(np.isfinite(ref).all(-1).any(-1).sum()), "joints_scored": int(np.isfinite(ref).all(-1).sum()),
            "peer": scores(peer, ref), "peer_sides_fixed": scores(peer_fixed, ref),
@@ -234,10 +249,21 @@ def run_view(view: str, data: Path, auto: int | str, scale: float, max_px: float
     return row
 
 
+def _stature(text: str) -> float | str:
+    """``--height``: ``"floor"`` or metres."""
+    if text.strip().lower() == FLOOR:
+        return FLOOR
+    try:
+        return float(text)
+    except ValueError:
+        raise SystemExit(f"--height must be metres or 'floor', got {text!r}") from None
+
+
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__,
+    ap = argparse.ArgumentParser(prog="python -m benchmarks.real_video", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)  # fmt: skip
-    ap.add_argument("--data", default=str(DATA), help="folder with Calib.toml and camNN.mp4")
+    ap.add_argument("--data", default=str(DATA), help="folder with Calib.toml and camNN.mp4 "
+                    "(default ../shared/video/pose2sim_single_person)")  # fmt: skip
     ap.add_argument("--views", default="cam01,cam02,cam03")
     ap.add_argument("--auto", type=int, default=8, help="automatic keyframes (default 8)")
     ap.add_argument("--every", type=int, help="keyframes every K frames instead of --auto "
@@ -246,34 +272,36 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--max-px", type=float, default=30.0,
                     help="reference points must reproject within this in both views (px)")  # fmt: skip
     ap.add_argument("--settings", default="{}", help="JSON of EstimateSettings fields")
-    ap.add_argument("--height", default="floor",
+    ap.add_argument("--height", default=FLOOR,
                     help="the subject's stature: 'floor' (default, as hitogata keyframes "
-                    "--height floor) or metres")  # fmt: skip
-    ap.add_argument("--key-weight", type=float, default=FITTED_KEY_WEIGHT,
-                    help=f"the keyframes' weight (default {FITTED_KEY_WEIGHT:g}, as hitogata "
-                    "keyframes writes them; 1: exact)")  # fmt: skip
+                    "--height floor) or metres (the body built at that stature and fitted, "
+                    "as hitogata keyframes --height M)")  # fmt: skip
+    ap.add_argument("--key-weight", type=float,
+                    help="the keyframes' weight (default: as hitogata keyframes writes them; "
+                    "1: exact)")  # fmt: skip
     ap.add_argument("--json", help="write the rows here")
     ap.add_argument("--save", help="write each view's joints (reference, peer, spline, "
                     "estimate; m, world) to DIR/VIEW.npz")  # fmt: skip
     args = ap.parse_args(argv)
     settings = EstimateSettings(**json.loads(args.settings))
+    height = _stature(args.height)
     data = Path(args.data)
     if not (data / "Calib.toml").is_file():
-        print(f"real_video: no Calib.toml in {data} (give --data)", file=sys.stderr)
+        print(f"real_video: the Pose2Sim recording is not in {data} (no Calib.toml there); it "
+              "is not part of the repository: give its folder with --data", file=sys.stderr)  # fmt: skip
         return 2
+    choice = KeyframeChoice(every=args.every) if args.every else KeyframeChoice(auto=args.auto)
     rows = []
     for view in args.views.split(","):
-        keys = f"every:{args.every}" if args.every else args.auto
-        rows.append(run_view(view, data, keys, args.scale, args.max_px, settings,
-                             Path(args.save) if args.save else None, args.key_weight,
-                             args.height))  # fmt: skip
+        rows.append(run_view(view, data, choice, args.scale, args.max_px, settings,
+                             Path(args.save) if args.save else None, args.key_weight, height))  # fmt: skip
         r = rows[-1]
         print(f"{view}: PA-MPJPE peer {r['peer']['pa_mpjpe_mm']:.0f} (sides fixed "
               f"{r['peer_sides_fixed']['pa_mpjpe_mm']:.0f}) spline "
               f"{r['spline']['pa_mpjpe_mm']:.0f} estimate {r['estimate']['pa_mpjpe_mm']:.0f} mm",
               file=sys.stderr, flush=True)  # fmt: skip
         if args.json:
-            Path(args.json).write_text(json.dumps(rows, indent=1))
+            Path(args.json).write_text(json.dumps(rows))
     head = "| view | what | MPJPE mm | root-aligned mm | PA-MPJPE mm |"
     print(head + "\n|---|---|---|---|---|")
     for r in rows:

@@ -11,16 +11,19 @@ Prints, at 320x240 and 640x480, in one run:
    writer thread, H.264 through ffmpeg), and the ratio pipeline / bare loop, both for
    the per-frame loop alone and for a whole run (renderer creation and ffmpeg included).
 
-Run: ``python benchmarks/render.py [--frames 60] [--repeats 3]``. Each figure is the best
-of ``repeats`` runs (the least disturbed by other work on the machine); the bare loop and
-the pipeline run in turn within each round.
+Run from the repository root: ``python -m benchmarks.render [--frames 60] [--repeats 3]``.
+Each figure is the best of ``repeats`` runs (the least disturbed by other work on the
+machine); the bare loop and the pipeline run in turn within each round.
 """
 
 from __future__ import annotations
 
 import os
 
-os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco picks its GL backend
+# The one place a benchmark sets MUJOCO_GL: the bare loop below drives mujoco.Renderer
+# itself, not bodymodel.render (which chooses the backend where rendering starts), and
+# mujoco reads MUJOCO_GL when it is first imported.
+os.environ.setdefault("MUJOCO_GL", "egl")
 
 import argparse
 import platform
@@ -33,11 +36,10 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from bodymodel.body import get_body
+from bodymodel import Motion, get_body
 from bodymodel.camera.pinhole import CAMERA_NAME, Camera, default_camera
-from bodymodel.motion import Motion
 from bodymodel.render import BodyRenderer, camera_model
-from bodymodel.skeleton import HINGE_NAMES
+from bodymodel.skeleton import HINGE_NAMES, HINGE_QPOS
 from hitogata.video import MP4_PRESETS, Mp4Writer, render_motion, render_to_writer
 
 FAST_OFF = (
@@ -55,9 +57,9 @@ def walk(n_frames: int, fps: float = 30.0) -> Motion:
     q[:, 0] = 1.0 * t
     w = 2 * np.pi
     for side, phase in (("l", 0.0), ("r", np.pi)):
-        q[:, 7 + HINGE_NAMES.index(f"hip_{side}_y")] = 0.4 * np.sin(w * t + phase)
-        q[:, 7 + HINGE_NAMES.index(f"knee_{side}_y")] = 0.3 * (1 - np.cos(w * t + phase))
-        q[:, 7 + HINGE_NAMES.index(f"shoulder_{side}_y")] = -0.3 * np.sin(w * t + phase)
+        q[:, HINGE_QPOS + HINGE_NAMES.index(f"hip_{side}_y")] = 0.4 * np.sin(w * t + phase)
+        q[:, HINGE_QPOS + HINGE_NAMES.index(f"knee_{side}_y")] = 0.3 * (1 - np.cos(w * t + phase))
+        q[:, HINGE_QPOS + HINGE_NAMES.index(f"shoulder_{side}_y")] = -0.3 * np.sin(w * t + phase)
     return Motion(q, fps)
 
 
@@ -148,7 +150,8 @@ def per_frame_ms(renderer: BodyRenderer, qpos: np.ndarray, repeats: int) -> dict
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="python -m benchmarks.render",
+                                     description=__doc__.splitlines()[0])  # fmt: skip
     parser.add_argument("--frames", type=int, default=60)
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()

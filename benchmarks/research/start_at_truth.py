@@ -1,12 +1,12 @@
-"""Where does the objective's own minimum lie? The refinement started at the truth.
+"""Does a refinement started at the truth stay there: where is the objective's minimum?
 
-``benchmarks/objective_at_truth.py`` asks, link by link with every other link at the
-truth, whether the objective prefers the truth to the estimate. This script asks the
-same of the whole motion: the refinement (the self-check off) runs as usual, with its
+:mod:`benchmarks.research.objective_at_truth` asks, link by link with every other link
+at the truth, whether the objective prefers the truth to the estimate. This script asks
+the same of the whole motion: the refinement (the self-check off) runs as usual, with its
 prior towards the spline through the keyframes, but starts from the truth instead of
 that spline: the keyframes stay as given (noisy ones too) and every other control value
 of the spline is fitted to the true motion by least squares (the representation's
-floor, ``benchmarks/spline_floor.py``: about 0.05 of the spline's error).
+floor, :mod:`benchmarks.research.spline_floor`: about 0.05 of the spline's error).
 
 - If the objective's minimum were at the truth, the refinement would stay there, and its
   error would stay near that floor.
@@ -19,49 +19,47 @@ Per row: the spline's error, the start's (truth fitted, keyframes as given), the
 refinement from that start, and the usual refinement from the spline, each the mean
 absolute hinge error (deg) on the non-keyframes, with the ratios to the spline.
 
-    python benchmarks/start_at_truth.py --motions walk,run --every 15 --noise 3
-    python benchmarks/start_at_truth.py --motions clips,variants,unseen --shard 0/2
+Motions are those of :mod:`benchmarks.cases`. Run from the repository root:
+
+    python -m benchmarks.research.start_at_truth --motions walk,run --every 15 --noise 3
+    python -m benchmarks.research.start_at_truth --motions clips,variants,unseen --shard 0/2
+    python -m benchmarks.research.start_at_truth --summary benchmarks/results/start_at_truth.json
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import os
-import sys
 from pathlib import Path
 
 import numpy as np
 
-os.environ.setdefault("MUJOCO_GL", "egl")
-_HERE = Path(__file__).resolve().parent
-from sibling import benchmark  # noqa: E402 (before the folder leaves the path)
+from benchmarks.cases import TUNED, expand, family, synthetic_case
+from benchmarks.research.spline_floor import unrefined_hinges
+from bodymodel.skeleton import HINGE_DOF, HINGE_NAMES, NV
+from estimation.evaluate import hinge_error_deg, hinge_errors_deg
+from estimation.refine.optimizer import refine_from
+from estimation.refine.settings import EstimateSettings
+from estimation.refine.splines import MotionSpline
+from estimation.synthetic import LIGHTINGS
 
-sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
-
-from bodymodel.skeleton import HINGE_NAMES  # noqa: E402
-from estimation.refine.optimizer import refine_from  # noqa: E402
-from estimation.refine.self_check import hinge_abs_deg  # noqa: E402
-from estimation.refine.settings import EstimateSettings  # noqa: E402
-from estimation.refine.splines import MotionSpline  # noqa: E402
-from estimation.synthetic.synth import LIGHTINGS  # noqa: E402
-
-_FLEXION = 6 + 3 * np.arange(10) + 1  # each link's middle hinge: what the search shifts
-_UNREFINED = 6 + np.flatnonzero(benchmark("spline_floor").unrefined_hinges(EstimateSettings()))
+_FLEXION = HINGE_DOF + 3 * np.arange(10) + 1  # each link's middle hinge: what the search shifts
+_UNREFINED = HINGE_DOF + np.flatnonzero(unrefined_hinges(EstimateSettings()))
+_HINGE_DOFS = np.arange(HINGE_DOF, NV)
 CHANNELS = {
-    "all": np.arange(36),
-    "root": np.arange(6),
+    "all": np.arange(NV),
+    "root": np.arange(HINGE_DOF),
     "flexion": _FLEXION,
-    "other": np.setdiff1d(np.arange(6, 36), _FLEXION),
+    "other": np.setdiff1d(_HINGE_DOFS, _FLEXION),
     "unrefined": _UNREFINED,
-    "refined_other": np.setdiff1d(np.arange(6, 36), np.union1d(_FLEXION, _UNREFINED)),
-    "refined": np.setdiff1d(np.arange(36), _UNREFINED),
+    "refined_other": np.setdiff1d(_HINGE_DOFS, np.union1d(_FLEXION, _UNREFINED)),
+    "refined": np.setdiff1d(np.arange(NV), _UNREFINED),
 }
 """The channels (DOF indices) ``--truth-channels`` can start at the truth: all, the
 root's, the flexions (the hinges the search shifts), the other hinges, the hinges the
-default settings leave at the spline (``benchmarks/spline_floor.py``), the other hinges
-the refinement moves, and every channel the refinement moves (all but those left at the
-spline: what a perfect optimiser of the objective could set right)."""
+default settings leave at the spline (:mod:`benchmarks.research.spline_floor`), the
+other hinges the refinement moves, and every channel the refinement moves (all but
+those left at the spline: what a perfect optimiser of the objective could set right)."""
 
 
 def truth_fitted(ms: MotionSpline, truth: np.ndarray,
@@ -94,29 +92,29 @@ def truth_fitted(ms: MotionSpline, truth: np.ndarray,
 def hinge_error(qpos: np.ndarray, truth: np.ndarray, keys: np.ndarray) -> float:
     """Mean absolute hinge error (deg) on the non-keyframes."""
     rest = np.setdiff1d(np.arange(len(truth)), keys)
-    return hinge_abs_deg(qpos[rest], truth[rest])
+    return hinge_error_deg(qpos[rest], truth[rest])
 
 
 def per_hinge_deg(qpos: np.ndarray, truth: np.ndarray, keys: np.ndarray) -> list[float]:
     """(30,) mean absolute error (deg) of each hinge on the non-keyframes."""
     rest = np.setdiff1d(np.arange(len(truth)), keys)
-    return np.degrees(np.abs(qpos[rest, 7:] - truth[rest, 7:])).mean(0).tolist()
+    return hinge_errors_deg(qpos[rest], truth[rest]).mean(0).tolist()
 
 
-def run_row(bench, spec: str, every: int, noise: float, seed: int, settings: dict,
+def run_row(spec: str, every: int, noise: float, seed: int, settings: dict,
             channels: str = "all", baseline: bool = True, lighting: str = "lit") -> dict:  # fmt: skip
     """One row: the errors of spline, start, refinement from the truth and (``baseline``)
     from the spline, overall and per hinge (``per_hinge``: name -> the same errors);
     ``channels`` (a key of :data:`CHANNELS`) start at the truth; the video is lit as
-    ``lighting`` says (:data:`estimation.synthetic.synth.LIGHTINGS`)."""
-    c = bench.synthetic_case(spec, every, noise, seed, lighting=lighting)
+    ``lighting`` says (:data:`estimation.synthetic.LIGHTINGS`)."""
+    c = synthetic_case(spec, every, noise, seed, lighting=lighting)
     s = EstimateSettings(**{**settings, "self_check": False})
     truth = np.asarray(c.motion.qpos)
     keys, key_qpos = c.poses.frames, c.poses.qpos
     f = np.arange(len(truth))
     ms0 = MotionSpline.from_keyframes(keys, key_qpos).subdivide_every(s.knot_step)
     start = truth_fitted(ms0, truth, CHANNELS[channels])
-    out = {"motion": spec, "family": bench.family(spec), "tuned": bench.family(spec) in bench.TUNED,
+    out = {"motion": spec, "family": family(spec), "tuned": family(spec) in TUNED,
            "every": every, "noise_deg": noise, "truth_channels": channels}  # fmt: skip
     if lighting != "lit":
         out["lighting"] = lighting
@@ -203,7 +201,8 @@ def summary_lines(rows: list[dict]) -> list[str]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__,
+    ap = argparse.ArgumentParser(prog="python -m benchmarks.research.start_at_truth",
+                                 description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)  # fmt: skip
     ap.add_argument("--motions", default="clips,variants,unseen")
     ap.add_argument("--every", type=int, default=15)
@@ -228,22 +227,21 @@ def main(argv: list[str] | None = None) -> int:
         print(HEADER)
         print("\n".join(row_line(r) for r in rows) + "\n\n" + "\n".join(summary_lines(rows)))
         return 0
-    bench = benchmark("estimation")
-    specs = bench.expand(args.motions)
+    specs = expand(args.motions)
     if args.shard:
         i, n = (int(x) for x in args.shard.split("/"))
         specs = specs[i::n]
     rows = []
     print(HEADER)
     for spec in specs:
-        r = run_row(bench, spec, args.every, args.noise, args.seed, json.loads(args.settings),
+        r = run_row(spec, args.every, args.noise, args.seed, json.loads(args.settings),
                     args.truth_channels, not args.no_baseline, args.lighting)  # fmt: skip
         rows.append(r)
         print(row_line(r), flush=True)
         if args.per_hinge:
             print("\n".join(hinge_lines(r)), flush=True)
         if args.json:
-            Path(args.json).write_text(json.dumps(rows, indent=1))
+            Path(args.json).write_text(json.dumps(rows))
     print("\n" + "\n".join(summary_lines(rows)))
     return 0
 

@@ -1,4 +1,4 @@
-"""Is the optimiser trapped, or is the objective wrong? The objective at the truth.
+"""Is the optimiser trapped, or is the objective wrong, link by link?
 
 For each link, its data terms (luminance, silhouette, torque: what the optimiser
 minimises, without the priors) are evaluated with the link's own channels set to the
@@ -12,38 +12,31 @@ values the estimator was given (its luminance templates are lifted there). Per l
   truth: the objective itself is wrong there (thin links, blur, a template lifted at
   another pose ...).
 
-    python benchmarks/objective_at_truth.py --motion procedural:punch --every 15 --noise 3
-    python benchmarks/objective_at_truth.py --motion tests/data/motions/deepmimic_walk.bvh
+The video is rendered as ``hitogata synth`` renders it (:func:`benchmarks.cases.render_case`).
+Run from the repository root:
+
+    python -m benchmarks.research.objective_at_truth --motion procedural:punch --every 15 --noise 3
+    python -m benchmarks.research.objective_at_truth --motion tests/data/motions/deepmimic_walk.bvh
 """
 
 from __future__ import annotations
 
 import argparse
-import os
-import sys
-import tempfile
-from pathlib import Path
+import json
 
 import numpy as np
 
-os.environ.setdefault("MUJOCO_GL", "egl")
-# this script is named like the package it measures: keep its folder off the import path
-_HERE = Path(__file__).resolve().parent
-sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
-
-from bodymodel.body import get_body  # noqa: E402
-from bodymodel.camera.pinhole import Camera  # noqa: E402
-from bodymodel.dynamics.inverse import LINK_DOFS  # noqa: E402
-from bodymodel.formats.motion_files import load_motion  # noqa: E402
-from bodymodel.poses import load_poses  # noqa: E402
-from bodymodel.render import BodyRenderer  # noqa: E402
-from bodymodel.skeleton import LINKS  # noqa: E402
-from bodymodel.video import VideoReader  # noqa: E402
-from estimation.refine.link_problem import LinkProblem  # noqa: E402
-from estimation.refine.optimizer import EstimateSettings, estimate_motion  # noqa: E402
-from estimation.refine.splines import MotionSpline  # noqa: E402
-from estimation.refine.video_terms import VideoTerms  # noqa: E402
-from estimation.synthetic.synth import synthesise  # noqa: E402
+from benchmarks.cases import render_case
+from bodymodel.dynamics.inverse import LINK_DOFS
+from bodymodel.formats.motion_files import load_motion
+from bodymodel.render import BodyRenderer
+from bodymodel.skeleton import HINGE_DOF, LINKS
+from estimation.evaluate import hinge_errors_deg
+from estimation.refine import EstimateSettings, estimate_motion
+from estimation.refine.link_problem import LinkProblem
+from estimation.refine.splines import MotionSpline
+from estimation.refine.video_terms import VideoTerms
+from estimation.synthetic import PROCEDURAL
 
 
 def link_values(ms: MotionSpline, qpos: np.ndarray, link: int,
@@ -75,11 +68,11 @@ def objective_table(body, camera, frames, keys, key_qpos, truth, est, spline, fp
                 lum_v = v.copy()
                 lum_v[keys] = link_values(ms_truth, given[keys], li, keys)
                 scores[name] = prob.data_terms(lum_v, v)
-            cols = np.arange(LINK_DOFS[li].start, LINK_DOFS[li].stop) + 1
             if li == 0:
                 err = {k: float("nan") for k in ("estimate", "spline")}
-            else:
-                err = {k: float(np.degrees(np.abs(q[inner][:, cols] - truth[inner][:, cols])).mean())
+            else:  # the link's own hinges (hinge index = DOF index - HINGE_DOF)
+                own = slice(LINK_DOFS[li].start - HINGE_DOF, LINK_DOFS[li].stop - HINGE_DOF)
+                err = {k: float(hinge_errors_deg(q[inner], truth[inner])[:, own].mean())
                        for k, q in (("estimate", est), ("spline", spline))}  # fmt: skip
             rows.append((lk.name, err, scores))
     return rows
@@ -93,30 +86,21 @@ def key_qpos_full(truth: np.ndarray, keys: np.ndarray, key_qpos: np.ndarray) -> 
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(
-        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
-    )
+    ap = argparse.ArgumentParser(prog="python -m benchmarks.research.objective_at_truth",
+                                 description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)  # fmt: skip
     ap.add_argument("--motion", required=True, help="motion file or procedural:NAME")
     ap.add_argument("--every", type=int, default=15)
     ap.add_argument("--noise", type=float, default=3.0)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--settings", default="{}", help="JSON of EstimateSettings fields")
     args = ap.parse_args(argv)
-    import json
-
     if args.motion.startswith("procedural:"):
-        from estimation.synthetic.procedural import PROCEDURAL
-
         motion = PROCEDURAL[args.motion.split(":", 1)[1]]()
     else:
         motion = load_motion(args.motion)
-    body = get_body(motion.body)
-    with tempfile.TemporaryDirectory() as tmp:
-        res = synthesise(motion, tmp, every=args.every, noise_deg=args.noise, seed=args.seed)
-        with VideoReader(res.video) as v:
-            frames, fps = v.read(), v.fps
-        cam = Camera.load(res.camera)
-        poses = load_poses(res.keyframes)
+    c = render_case(motion, args.every, args.noise, args.seed)
+    body, cam, frames, fps, poses = c.body, c.camera, c.frames, c.fps, c.poses
     s = EstimateSettings(**{"self_check": False, **json.loads(args.settings)})
     out = estimate_motion(body, cam, frames, poses.frames, poses.qpos, fps, s)
     truth = np.asarray(motion.qpos)

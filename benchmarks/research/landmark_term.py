@@ -1,10 +1,11 @@
-"""The landmark term on synthetic video: error against the landmarks' noise.
+r"""How much does the landmark term help on synthetic video as the landmarks get worse?
 
 Every row renders a synthetic video (``hitogata synth``'s textured body at 320x240, the
-clip's keyframes every 15 frames with 3 deg of noise, as in ``benchmarks/estimation.py``),
-makes 2D landmarks from the true body points (:data:`estimation.body_points.BODY_POINTS`
-projected through the camera) spoilt as a pose model spoils them, and estimates the
-motion with the landmark term at several weights (0: without landmarks):
+clip's keyframes every 15 frames with 3 deg of noise, as in
+:mod:`benchmarks.synthetic_video`), makes 2D landmarks from the true body points
+(:data:`estimation.body_points.BODY_POINTS` projected through the camera) spoilt as a
+pose model spoils them, and estimates the motion with the landmark term at several
+weights (0: without landmarks):
 
 - ``px``: Gaussian noise of every landmark (pixels, each axis);
 - ``outliers``: the share of landmarks replaced by a random pixel of the image, with
@@ -23,33 +24,29 @@ Per row: mean hinge error (deg) and joint position error (mm) of the spline and 
 weight, on the non-keyframes. The weight is chosen on the tuned clips (``--motions
 walk,run``) and reported on the others.
 
-    python benchmarks/landmark_term.py --motions walk,run --weights 0,0.3,1,3
-    python benchmarks/landmark_term.py --motions mixamo,punch --weights 0,1 --json out.json
-    python benchmarks/landmark_term.py --motions walk --weights 0.3 --world-m 0.05 \
-        --direction-weights 0,0.3,1 --conditions 3:0:0
+Run from the repository root (``results/landmark_term_directions.json`` holds the rows of
+the direction term's commands):
+
+    python -m benchmarks.research.landmark_term --motions walk,run --weights 0,0.3,1,3
+    python -m benchmarks.research.landmark_term --motions mixamo,punch --weights 0,1 --json out.json
+    python -m benchmarks.research.landmark_term --motions walk,mixamo,punch --weights 0.3,3 \
+        --conditions 3:0:0 --world-m 0.05 --direction-weights 0,3
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-os.environ.setdefault("MUJOCO_GL", "egl")
-_HERE = Path(__file__).resolve().parent
-from sibling import benchmark  # noqa: E402 (before the folder leaves the path)
-
-sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
-
-from estimation.evaluate import evaluate_qpos  # noqa: E402
-from estimation.refine.optimizer import EstimateSettings, estimate_motion  # noqa: E402
-from estimation.refine.terms.landmark import LandmarkTargets  # noqa: E402
-from estimation.synthetic.synth import synthetic_landmarks, synthetic_world_landmarks  # noqa: E402
+from benchmarks.cases import synthetic_case
+from estimation import evaluate_qpos
+from estimation.refine import EstimateSettings, LandmarkTargets, estimate_motion
+from estimation.synthetic import synthetic_landmarks, synthetic_world_landmarks
 
 CONDITIONS = ((1.0, 0.0, 0.0), (3.0, 0.0, 0.0), (6.0, 0.0, 0.0), (3.0, 0.1, 0.0),
               (3.0, 0.0, 0.05))  # fmt: skip
@@ -68,7 +65,9 @@ def columns(weights: list[float], dweights: list[float]) -> list[tuple[str, floa
 def run_row(spec: str, every: int, noise: float, cond: tuple[float, float, float],
             weights: list[float], seed: int, world_m: float | None = None,
             dweights: tuple[float, ...] = (0.0,)) -> dict:  # fmt: skip
-    c = benchmark("estimation").synthetic_case(spec, every, noise, seed)
+    """One row: ``spec``'s video, landmarks spoilt as ``cond`` (px, outliers, swaps)
+    says, estimated with the landmark term at every weight (and direction weight)."""
+    c = synthetic_case(spec, every, noise, seed)
     body, cam, poses, res = c.body, c.camera, c.poses, c.synth
     frames, fps = c.frames, c.fps
     truth = np.asarray(c.motion.qpos)
@@ -113,7 +112,8 @@ def table(rows: list[dict], cols: list[tuple[str, float, float]]) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__,
+    ap = argparse.ArgumentParser(prog="python -m benchmarks.research.landmark_term",
+                                 description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)  # fmt: skip
     ap.add_argument("--motions", default="walk,run", help="comma-separated benchmark motions")
     ap.add_argument("--weights", default="0,0.3,1,3", help="landmark weights (0: none)")
@@ -142,7 +142,7 @@ def main(argv: list[str] | None = None) -> int:
                       f"{c} {r[c]['hinge_deg']:.2f}" for c, _, _ in cols),
                   file=sys.stderr, flush=True)  # fmt: skip
             if args.json:
-                Path(args.json).write_text(json.dumps({"weights": weights, "rows": rows}, indent=1))
+                Path(args.json).write_text(json.dumps({"weights": weights, "rows": rows}))
     print(table(rows, cols))
     return 0
 

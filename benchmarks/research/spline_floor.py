@@ -1,4 +1,4 @@
-"""How close the estimator's representation can come to the truth, keyframes fixed.
+"""How close can the estimator's representation come to the truth, keyframes fixed?
 
 The refinement moves the spline's free control values (everything but the keyframes'
 own values, knots every 5 frames). This script fits those values to the true hinge
@@ -19,29 +19,33 @@ at most ``held_range_deg`` of anatomical range: the knees' and elbows' sideways 
 the knees' twists, the hips' abduction), so those keep the spline's error while the
 others are taken at the relative floor.
 
-    python benchmarks/spline_floor.py                  # every benchmark motion, 10/15/30
-    python benchmarks/spline_floor.py --motions punch --every 15 --noise 3
+Motions are those of :mod:`benchmarks.cases`. Run from the repository root:
+
+    python -m benchmarks.research.spline_floor        # every benchmark motion, 10/15/30
+    python -m benchmarks.research.spline_floor --motions punch --every 15 --noise 3
 """
 
 from __future__ import annotations
 
 import argparse
-import sys
-from pathlib import Path
 
 import numpy as np
 
-_HERE = Path(__file__).resolve().parent
-from sibling import benchmark  # noqa: E402 (before the folder leaves the path)
+from benchmarks.cases import TUNED, expand, family, make_motion
+from bodymodel.dynamics.inverse import LINK_DOFS
+from bodymodel.skeleton import HINGE_DOF, HINGE_NAMES, HINGES, LINK_NAMES
+from estimation.evaluate import hinge_error_deg, hinge_errors_deg
+from estimation.refine.link_model import held_dof
+from estimation.refine.settings import EstimateSettings
+from estimation.refine.splines import MotionSpline
+from estimation.synthetic.synth import keyframe_numbers, noisy_keyframes
 
-sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 
-from bodymodel.dynamics.inverse import LINK_DOFS  # noqa: E402
-from bodymodel.skeleton import HINGE_NAMES, LINK_NAMES  # noqa: E402
-from estimation.refine.link_problem import held_dof  # noqa: E402
-from estimation.refine.settings import EstimateSettings  # noqa: E402
-from estimation.refine.splines import MotionSpline  # noqa: E402
-from estimation.synthetic.synth import keyframe_numbers, noisy_keyframes  # noqa: E402
+def _with_hinges(qpos: np.ndarray, hinges: np.ndarray) -> np.ndarray:
+    """(F, 37) poses ``qpos`` with their hinge angles (F, 30) replaced."""
+    q = np.array(qpos, dtype=np.float64)
+    q[:, HINGES] = hinges
+    return q
 
 
 def floor(motion_qpos: np.ndarray, keys: np.ndarray, key_qpos: np.ndarray,
@@ -52,13 +56,16 @@ def floor(motion_qpos: np.ndarray, keys: np.ndarray, key_qpos: np.ndarray,
     basis = ms.spline.basis(np.arange(n))
     c = np.array(ms.spline.control)
     free = ms.spline.free_rows
-    target = motion_qpos[:, 7:]
-    fixed = basis[:, ~free] @ c[~free, 6:]
+    target = motion_qpos[:, HINGES]
+    fixed = basis[:, ~free] @ c[~free, HINGE_DOF:]
     sol, *_ = np.linalg.lstsq(basis[:, free], target - fixed, rcond=None)
     best = fixed + basis[:, free] @ sol
     rest = np.setdiff1d(np.arange(n), keys)
-    err = lambda v: float(np.degrees(np.abs(v[rest] - target[rest])).mean())  # noqa: E731
-    return err(basis @ c[:, 6:]), err(best)
+
+    def err(hinges: np.ndarray) -> float:
+        return hinge_error_deg(_with_hinges(motion_qpos, hinges)[rest], motion_qpos[rest])
+
+    return err(basis @ c[:, HINGE_DOF:]), err(best)
 
 
 def hinge_floors(motion_qpos: np.ndarray, keys: np.ndarray, key_qpos: np.ndarray,
@@ -67,40 +74,41 @@ def hinge_floors(motion_qpos: np.ndarray, keys: np.ndarray, key_qpos: np.ndarray
     spline, and of the truth carrying the keyframes' interpolated noise (``truth +
     spline(noisy keys) - spline(exact keys)``)."""
     f = np.arange(len(motion_qpos))
-    noisy = MotionSpline.from_keyframes(keys, key_qpos).qpos(f)[:, 7:]
-    exact = MotionSpline.from_keyframes(keys, exact_qpos).qpos(f)[:, 7:]
+    noisy = MotionSpline.from_keyframes(keys, key_qpos).qpos(f)
+    exact = MotionSpline.from_keyframes(keys, exact_qpos).qpos(f)
     rest = np.setdiff1d(f, keys)
-    spline = np.degrees(np.abs(noisy - motion_qpos[:, 7:])[rest]).mean(0)
-    return spline, np.degrees(np.abs(noisy - exact)[rest]).mean(0)
+    spline = hinge_errors_deg(noisy[rest], motion_qpos[rest]).mean(0)
+    return spline, hinge_errors_deg(noisy[rest], exact[rest]).mean(0)
 
 
 def unrefined_hinges(settings: EstimateSettings) -> np.ndarray:
     """(30,) bool: the hinges (``HINGE_NAMES``) that ``settings`` leave at the spline
     without landmarks: those of its ``spline_links`` and those of at most
     ``held_range_deg`` of anatomical range."""
-    out = np.array([held_dof(6 + i, settings.held_range_deg) for i in range(len(HINGE_NAMES))])
+    out = np.array([held_dof(HINGE_DOF + i, settings.held_range_deg)
+                    for i in range(len(HINGE_NAMES))])  # fmt: skip
     for name in settings.spline_links:
         dofs = LINK_DOFS[LINK_NAMES.index(name)]
-        out[dofs.start - 6 : dofs.stop - 6] = True  # hinge index = DOF index - 6
+        out[dofs.start - HINGE_DOF : dofs.stop - HINGE_DOF] = True  # hinge = DOF - HINGE_DOF
     return out
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__,
+    ap = argparse.ArgumentParser(prog="python -m benchmarks.research.spline_floor",
+                                 description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)  # fmt: skip
     ap.add_argument("--motions", default="clips,variants,unseen")
     ap.add_argument("--every", default="10,15,30")
     ap.add_argument("--noise", default="0,3")
     ap.add_argument("--seed", type=int, default=1)
     args = ap.parse_args(argv)
-    bench = benchmark("estimation")
     print("| motion | every | noise | spline deg | best with keys fixed deg | ratio "
           "| relative floor deg | ratio | the defaults' bound deg | ratio |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     held, held_rel, held_bound = [], [], []
     unrefined = unrefined_hinges(EstimateSettings())
-    for spec in bench.expand(args.motions):
-        motion, _ = bench.make_motion(spec)
+    for spec in expand(args.motions):
+        motion, _ = make_motion(spec)
         q = np.asarray(motion.qpos)
         for k in (int(x) for x in args.every.split(",")):
             for s in (float(x) for x in args.noise.split(",")):
@@ -113,7 +121,7 @@ def main(argv: list[str] | None = None) -> int:
                 bound = float(np.where(unrefined, sp_h, rel_h).mean())
                 print(f"| {spec} | {k} | {s:g} | {sp:.2f} | {best:.2f} | {best / sp:.3f} "
                       f"| {rel:.2f} | {rel / sp:.3f} | {bound:.2f} | {bound / sp:.3f} |")
-                if bench.family(spec) not in bench.TUNED and (k, s) == (15, 3.0):
+                if family(spec) not in TUNED and (k, s) == (15, 3.0):
                     held.append(best / sp)
                     held_rel.append(rel / sp)
                     held_bound.append(bound / sp)

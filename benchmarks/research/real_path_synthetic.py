@@ -1,10 +1,10 @@
-"""The real-video path on synthetic video: automatic keyframes fitted to landmarks.
+"""Does the real-video path (keyframes fitted to landmarks) work where the truth is known?
 
-``benchmarks/real_video.py`` measures the real path (landmarks, automatic keyframes
+:mod:`benchmarks.real_video` measures the real path (landmarks, automatic keyframes
 fitted to them, the estimate with the landmark term) on one real recording, whose
 cam01 chose its defaults. This runs the same path where the truth is known, on motions
 the real recording does not contain: each row renders a synthetic video (320x240, as
-``benchmarks/estimation.py``), makes the pose model's output from the true body points
+:mod:`benchmarks.synthetic_video`), makes the pose model's output from the true body points
 (2D landmarks with ``--px`` of noise, 3D landmarks in the camera's axes with ``--world-m``
 of noise, confidence 0.9), picks ``--auto`` keyframes from the landmarks
 (:func:`estimation.acquisition.auto_keyframes.auto_keyframes`), fits the body at them
@@ -19,33 +19,30 @@ of noise, confidence 0.9), picks ``--auto`` keyframes from the landmarks
 Scored on every frame against the truth: the mean hinge error (deg), the joint position
 error (mm, the 12 joints of the real benchmark) and its PA-MPJPE (per-frame similarity).
 
-    python benchmarks/real_path_synthetic.py --motions punch,kick,jump
-    python benchmarks/real_path_synthetic.py --json out.json
+Run from the repository root (``results/real_path_synthetic.json`` holds the default rows):
+
+    python -m benchmarks.research.real_path_synthetic --motions punch,kick,jump
+    python -m benchmarks.research.real_path_synthetic --json out.json
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-os.environ.setdefault("MUJOCO_GL", "egl")
-_HERE = Path(__file__).resolve().parent
-from sibling import benchmark  # noqa: E402 (before the folder leaves the path)
-
-sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
-
-from estimation.acquisition.auto_keyframes import auto_keyframes  # noqa: E402
-from estimation.body_points import body_points  # noqa: E402
-from estimation.realvideo.keyframe_fit import FITTED_KEY_WEIGHT, fit_keyframes  # noqa: E402
-from estimation.refine.optimizer import EstimateSettings, estimate_motion  # noqa: E402
-from estimation.refine.terms.landmark import LandmarkTargets  # noqa: E402
-from estimation.synthetic.synth import synthetic_landmarks, synthetic_world_landmarks  # noqa: E402
+from benchmarks.cases import synthetic_case
+from benchmarks.real_video import JOINT_POINTS, procrustes_error
+from estimation.acquisition import auto_keyframes
+from estimation.body_points import body_points
+from estimation.evaluate import hinge_error_deg
+from estimation.realvideo import FITTED_KEY_WEIGHT, fit_keyframes
+from estimation.refine import EstimateSettings, LandmarkTargets, estimate_motion
+from estimation.synthetic import synthetic_landmarks, synthetic_world_landmarks
 
 MOTIONS = "walk,mixamo,punch,kick,jump,cartwheel~front,spin"
 VARIANTS = {
@@ -57,17 +54,17 @@ VARIANTS = {
 
 def scores(qpos: np.ndarray, truth: np.ndarray, body) -> dict[str, float]:
     """Hinge error (deg), joint error and PA-MPJPE (mm) of (F, 37) poses against the truth."""
-    rv = benchmark("real_video")
-    a = body_points(body, qpos)[:, rv._P]
-    b = body_points(body, truth)[:, rv._P]
-    hinge = np.degrees(np.abs(np.angle(np.exp(1j * (qpos[:, 7:] - truth[:, 7:])))))
-    return {"hinge_deg": float(hinge.mean()),
+    a = body_points(body, qpos)[:, JOINT_POINTS]
+    b = body_points(body, truth)[:, JOINT_POINTS]
+    return {"hinge_deg": hinge_error_deg(qpos, truth),
             "mpjpe_mm": float(np.linalg.norm(a - b, axis=-1).mean() * 1e3),
-            "pa_mpjpe_mm": float(np.nanmean(rv.procrustes_error(a, b)) * 1e3)}  # fmt: skip
+            "pa_mpjpe_mm": float(np.nanmean(procrustes_error(a, b)) * 1e3)}  # fmt: skip
 
 
 def run_row(spec: str, auto: int, px: float, world_m: float, seed: int) -> dict:
-    c = benchmark("estimation").synthetic_case(spec, 15, 0.0, seed)
+    """One row: ``spec``'s video and landmarks, keyframes fitted, estimated by each of
+    :data:`VARIANTS`."""
+    c = synthetic_case(spec, 15, 0.0, seed)
     body, cam, frames, fps = c.body, c.camera, c.frames, c.fps
     truth = np.asarray(c.motion.qpos)
     lm, conf = synthetic_landmarks(cam, body, truth, px, seed=seed + 11)
@@ -109,7 +106,8 @@ def table(rows: list[dict]) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__,
+    ap = argparse.ArgumentParser(prog="python -m benchmarks.research.real_path_synthetic",
+                                 description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)  # fmt: skip
     ap.add_argument("--motions", default=MOTIONS, help=f"benchmark motions (default {MOTIONS})")
     ap.add_argument("--auto", type=int, default=8, help="automatic keyframes (default 8)")
@@ -128,7 +126,7 @@ def main(argv: list[str] | None = None) -> int:
               f"{r['spline']['hinge_deg']:.2f} " + " ".join(
               f"{c} {r[c]['hinge_deg']:.2f}" for c in VARIANTS), file=sys.stderr, flush=True)  # fmt: skip
         if args.json:
-            Path(args.json).write_text(json.dumps(rows, indent=1))
+            Path(args.json).write_text(json.dumps(rows))
     print(table(rows))
     return 0
 

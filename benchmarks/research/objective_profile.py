@@ -1,49 +1,47 @@
-"""How sharply does the image say where a link is? Its image cost against shifts of its flexion.
+"""How sharply does the image say where a link is, as its flexion is shifted?
 
 Every link of a synthetic video's motion is put at the truth (the spline through the
 keyframes with its other control values fitted to the true motion, as in
-``benchmarks/start_at_truth.py``); then one link's flexion is shifted by the same angle
-in every frame that is not a keyframe, and the link's image terms (luminance against the
+:mod:`benchmarks.research.start_at_truth`); then one link's flexion is shifted by the
+same angle in every frame that is not a keyframe, and the link's image terms (luminance against the
 keyframes' templates, silhouette, cover; no torque, no prior) are summed over those
 frames, on the link's own surface, as the search scores them. Printed per shift as a
 share of the cost at the truth: a sharp minimum at 0 means the image pins the link
 there; a flat profile means it hardly tells a 40-degree error from the truth. Also: how
 many frames would pick a shift other than 0 on their own.
 
-    python benchmarks/objective_profile.py --motion run --links upper_arm_l,upper_arm_r,thigh_r
-    python benchmarks/objective_profile.py --motion run --lighting flat
-    python benchmarks/objective_profile.py --motion run --settings '{"shading": true}'
+Run from the repository root:
+
+    python -m benchmarks.research.objective_profile --motion run --links upper_arm_l,upper_arm_r,thigh_r
+    python -m benchmarks.research.objective_profile --motion run --lighting flat
+    python -m benchmarks.research.objective_profile --motion run --settings '{"shading": true}'
 
 ``--lighting flat`` renders the video with ambient light only (no surface changes
 brightness as it turns); the default renders it lit as every benchmark does. With
-``"shading": true`` the estimator's shading fit (``estimation.refine.terms.shading``) is used when it
-passes its test, as in an estimate. Motions are those of ``benchmarks/estimation.py``.
+``"shading": true`` the estimator's shading fit (:mod:`estimation.refine.terms.shading`)
+is used when it passes its test, as in an estimate. Motions are those of :mod:`benchmarks.cases`.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import os
-import sys
-from pathlib import Path
 
 import numpy as np
 
-os.environ.setdefault("MUJOCO_GL", "egl")
-_HERE = Path(__file__).resolve().parent
-from sibling import benchmark  # noqa: E402 (before the folder leaves the path)
+from benchmarks.cases import synthetic_case
+from benchmarks.research.start_at_truth import truth_fitted
+from bodymodel.render import BodyRenderer
+from bodymodel.skeleton import LINK_NAMES
+from estimation.refine.link_problem import LinkProblem
+from estimation.refine.optimizer import shading_line
+from estimation.refine.settings import EstimateSettings
+from estimation.refine.splines import MotionSpline
+from estimation.refine.video_terms import VideoTerms
+from estimation.synthetic import LIGHTINGS
 
-sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
-
-from bodymodel.render import BodyRenderer  # noqa: E402
-from bodymodel.skeleton import LINK_NAMES  # noqa: E402
-from estimation.refine.link_problem import LinkProblem  # noqa: E402
-from estimation.refine.optimizer import shading_line  # noqa: E402
-from estimation.refine.settings import EstimateSettings  # noqa: E402
-from estimation.refine.splines import MotionSpline  # noqa: E402
-from estimation.refine.video_terms import VideoTerms  # noqa: E402
-from estimation.synthetic.synth import LIGHTINGS  # noqa: E402
+_FLEXION = 1
+"""The flexion among a link's three hinge channels (its middle hinge)."""
 
 
 def profile(problem: LinkProblem, keys: np.ndarray, shifts_deg: np.ndarray
@@ -51,7 +49,7 @@ def profile(problem: LinkProblem, keys: np.ndarray, shifts_deg: np.ndarray
     """The link's summed image cost at each flexion shift (a share of that at no shift)
     and the number of non-keyframes whose own cost is least at a shift other than 0."""
     values = problem.channel_values(problem.x0)
-    cy = problem.ch_of[problem.link].start + 1  # the flexion: each link's middle hinge
+    cy = _FLEXION
     rest = np.ones(problem.n_frames, bool)
     rest[keys] = False
     table = []
@@ -65,7 +63,8 @@ def profile(problem: LinkProblem, keys: np.ndarray, shifts_deg: np.ndarray
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__,
+    ap = argparse.ArgumentParser(prog="python -m benchmarks.research.objective_profile",
+                                 description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)  # fmt: skip
     ap.add_argument("--motion", default="run")
     ap.add_argument("--links", default="upper_arm_l,upper_arm_r,thigh_r")
@@ -79,15 +78,13 @@ def main(argv: list[str] | None = None) -> int:
     bad = [n for n in links if n not in LINK_NAMES[1:]]
     if bad:
         raise SystemExit(f"--links: not a link below the pelvis: {', '.join(bad)}")
-    bench = benchmark("estimation")
-    start_at_truth = benchmark("start_at_truth")
-    c = bench.synthetic_case(args.motion, args.every, args.noise, args.seed, lighting=args.lighting)
+    c = synthetic_case(args.motion, args.every, args.noise, args.seed, lighting=args.lighting)
     s = EstimateSettings(**{**json.loads(args.settings), "self_check": False})
     truth = np.asarray(c.motion.qpos)
     keys, key_qpos = c.poses.frames, c.poses.qpos
     frames = np.arange(len(truth))
     ms0 = MotionSpline.from_keyframes(keys, key_qpos).subdivide_every(s.knot_step)
-    start = start_at_truth.truth_fitted(ms0, truth)
+    start = truth_fitted(ms0, truth)
     shifts = np.arange(-40.0, 40.1, 5.0)
     with BodyRenderer(c.body, c.camera, fast=True) as renderer:
         terms = VideoTerms(c.body, c.camera, c.frames, s, renderer)
