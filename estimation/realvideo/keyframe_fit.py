@@ -2,7 +2,7 @@
 
 A real video comes with no keyframes. At each chosen frame this module fits the body's
 pose (root position and orientation, 30 hinge angles) to the 2D landmarks of a pose
-model (MediaPipe's 33, see :data:`BODY_POINTS` for the ones used) seen through a known
+model (MediaPipe's 33, see :data:`estimation.body_points.BODY_POINTS` for the ones used) seen through a known
 camera, by robust least squares (``scipy.optimize.least_squares``, ``soft_l1`` loss):
 
 - **Reprojection**: each body point projected through the camera against its landmark,
@@ -244,13 +244,8 @@ def fit_pose(body: Body, camera: Camera, landmarks: np.ndarray, confidence: np.n
 def fit_keyframes(body: Body, camera: Camera, landmarks: np.ndarray, confidence: np.ndarray,
                   world: np.ndarray | None = None, settings: FitSettings | None = None
                   ) -> FitResult:  # fmt: skip
-    """Fit the body at every given frame, each on its own.
-
-    The previous keyframe's pose as a second start (the better cost kept) was tried on
-    the Pose2Sim views, keyframes every 5 frames: it lowered the summed cost by 13-50 %
-    but moved PA-MPJPE at the keyframes from 67.4 to 67.1 mm (cam01), 84.8 to 81.7
-    (cam02) and 81.1 to 84.5 (cam03): from one view a lower cost is not a truer depth,
-    so each frame keeps its own start.
+    """Fit the body at every given frame, each from its own start (from one view a lower
+    cost is not a truer depth, so a neighbour's pose is not used as a start).
 
     Args:
         body: the subject's body.

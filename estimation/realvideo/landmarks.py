@@ -326,7 +326,7 @@ def extract_landmarks(
         video: any video ffmpeg reads.
         person: ``"largest"``, ``"centre"`` or an index (left to right in the first
             frame with anyone).
-        model: the pose model (default: :class:`~estimation.realvideo.pose_model.BlazePose`).
+        model: the pose model (default: :class:`~estimation.realvideo.blazepose.BlazePose`).
         use_cache: read and write the per-video cache.
         progress: show a progress bar.
 
@@ -334,8 +334,8 @@ def extract_landmarks(
         InputError: for an unreadable video, a video with nobody in it, or an index
             beyond the people found.
     """
+    from estimation.realvideo.blazepose import BlazePose, model_fingerprint
     from estimation.realvideo.people import parse_person, track_person
-    from estimation.realvideo.pose_model import BlazePose, model_fingerprint
 
     t0 = time.perf_counter()
     person = parse_person(person)

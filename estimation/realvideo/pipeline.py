@@ -1,7 +1,7 @@
 """The real-video path, assembled once: landmarks to keyframes, landmarks to the estimate.
 
 ``hitogata keyframes`` and ``hitogata estimate --landmarks`` call these functions, and so
-does ``benchmarks/real_video.py``, so the benchmark measures what a user runs:
+does ``python -m benchmarks.real_video``, so the benchmark measures what a user runs:
 
 1. :func:`keyframes_from_landmarks`: left and right made consistent
    (:mod:`~estimation.realvideo.sides`), the keyframes chosen (every K frames, a list, or

@@ -9,9 +9,8 @@ with its root moved to ``C + s (r - C)``, give the same pixels). The default sta
 A calibration whose world has z up and the floor at z = 0 (Pose2Sim's, Sports2D's)
 settles it: the feet stand on the floor. :func:`floor_scale` finds the scale at which
 the lowest ankles of the fitted keyframes (the lowest quarter of them, the frames with a
-foot down) rest at the body's ankle height above z = 0. On the Pose2Sim recording this
-moves the estimate's absolute joint error (MPJPE) from 314-324 mm to 132-220 mm, the
-subject then standing 1.57-1.65 m tall (README, "Real video").
+foot down) rest at the body's ankle height above z = 0 (its effect on the Pose2Sim
+views: docs/benchmarks.md, "Motion from real video").
 """
 
 from __future__ import annotations

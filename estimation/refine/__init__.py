@@ -8,14 +8,9 @@ terms), level by level (:mod:`~estimation.refine.optimizer`), and the self-check
 """
 
 from estimation.refine.optimizer import blend_links, estimate_motion, refine_from
+from estimation.refine.results import EstimateResult, LinkReport
 from estimation.refine.self_check import SelfCheck
-from estimation.refine.settings import (
-    METHODS,
-    OPTIMIZERS,
-    EstimateResult,
-    EstimateSettings,
-    LinkReport,
-)
+from estimation.refine.settings import METHODS, OPTIMIZERS, EstimateSettings
 from estimation.refine.splines import BezierSpline, MotionSpline
 from estimation.refine.terms.landmark import LandmarkTargets
 

@@ -4,50 +4,20 @@ Starting from the Hermite spline through the keyframes (subdivided by de Castelj
 that knots lie at most ``knot_step`` frames apart), each link's control values are
 moved to minimise its objective while the lower levels stay fixed: level 0 (pelvis,
 the six root channels), level 1 (torso, thighs), level 2 (head, upper arms, shanks),
-level 3 (forearms). Without landmarks, the links in ``spline_links`` (by default the
-torso and the head) keep their spline: on the clips that chose the defaults their
-refinement was worse than the spline (the torso's bend and the head's turn change a
-320x240 image too little), and on the held-out clips it was too. With landmarks,
-``landmark_spline_links`` (none by default) do.
+level 3 (forearms). Without landmarks, the links in ``spline_links`` (the torso and the
+head) keep their spline; with landmarks, ``landmark_spline_links`` (none) do.
 
-- The pelvis is fitted from the trunk's surface (pelvis, torso, head): the limbs are
-  still at the spline then and would drag it.
-- Any other link is fitted from its own surface. Its children are still at the spline
-  when it is solved (a shank can be 60 degrees off there), so their surfaces would drag
-  it: on the walk benchmark (keyframes every 15, 3 deg noise) fitting from the subtree
-  gave 3.83 deg against 3.43 from the link's own surface (``subtree`` and
-  ``joint_children`` bring the older behaviour back).
+The pelvis is fitted from the trunk's surface (pelvis, torso, head): the limbs are still
+at the spline then and would drag it. Any other link is fitted from its own surface,
+since its children are still at the spline (a shank can be 60 degrees off there).
 
-Per link the objective is a sum of squared residuals (see :mod:`estimation.refine.terms.costs`):
-
-- luminance (``beta``): per-sample intensity differences (``pixel``, against the
-  bracketing keyframes by default; with ``shading``, of albedo, the intensity over the
-  scene's shading fitted at the keyframes, where that fit predicts the change between
-  them: :mod:`estimation.refine.terms.shading`) or differences of region means (``region``),
-  weighted by each link's visible fraction, normalised by their value at the start,
-  through a robust (pseudo-Huber) loss at ``luminance_robust`` robust standard
-  deviations of the start's residuals;
-- torque (``alpha``): the joint torques per frame (eq. 13), normalised likewise; zero
-  in the ``luminance`` method, absent for the pelvis with ``fixed_base``;
-- silhouette: samples that fall off the person's silhouette (the video minus its median
-  frame) or out of the image pay their distance to it (capped at 5 pixels);
-- cover (``cover``, :mod:`estimation.refine.terms.cover`): the silhouette's other side, the
-  person's pixels near the link that no other link covers pay their distance to the
-  body's image (capped likewise);
-- prior towards the spline, per degree of freedom, weighted by how little the image
-  constrains it (:mod:`estimation.refine.terms.prior`); without landmarks, the hinges with at most
-  ``held_range_deg`` (80) degrees of range (the knees' and elbows' sideways tilts, the
-  knees' twists, the hips' abduction) keep their spline: they are left out of the solve;
-- root depth: the pelvis' motion along the optical axis (which one camera hardly sees)
-  is tied to the spline's.
-
-Each solve starts with a coarse search (:mod:`estimation.refine.search`): shifts of the
-flexion channel (of the root's position and rotation) are scored frame by frame, a
-smooth path through the scores is found by dynamic programming (Viterbi), and the
-spline is fitted to it. The local solve is then ``scipy``'s ``least_squares`` (default)
-or ``nlopt``'s BOBYQA (:mod:`estimation.refine.link_problem`); either way a link's result is
-kept only if its objective is not above its start, so the optimiser never makes it
-worse.
+Per link the objective is a sum of squared residuals, one term per module of
+:mod:`estimation.refine.terms`, added up by :class:`~estimation.refine.link_problem.LinkProblem`:
+luminance (``beta``, eq. 14), torque (``alpha``, eq. 13), silhouette, cover, landmarks
+and bone directions (with landmarks), the prior towards the spline and the root's depth
+prior. Each solve starts with a coarse search (:mod:`estimation.refine.search`), then
+``scipy``'s ``least_squares`` or ``nlopt``'s BOBYQA; a link's result is kept only if its
+objective is not above its start, so a solve never makes it worse.
 
 Depth and masks are rendered once per level (:class:`~estimation.refine.occlusion.DepthCache`
 re-renders only frames whose pose moved by more than ``move_px`` pixels); visibility is
@@ -58,17 +28,11 @@ more, each time without half of the inner keyframes, and measures spline and
 refinement at the held-out ones; the result then takes, hinge by hinge, the refinement
 or the spline, whichever did better there (:func:`blend_links`), and keeps the spline
 everywhere when those choices, scored cross-fitted, do not beat it (the veto).
-
-The modules, in the order they depend on each other: :mod:`estimation.refine.settings`
-(settings and result types) <- :mod:`estimation.refine.terms.prior`, :mod:`estimation.refine.search`,
-:mod:`estimation.refine.video_terms` <- :mod:`estimation.refine.link_problem` <- this driver (with
-:mod:`estimation.refine.self_check`), which re-exports the names that used to live here.
 """
 
 from __future__ import annotations
 
 import copy
-import os
 import sys
 import time
 from dataclasses import dataclass
@@ -83,7 +47,7 @@ from bodymodel.skeleton import LINK_NAMES, links_at_level
 from estimation.evaluate import hinge_error_deg
 from estimation.refine.link_problem import LinkProblem
 from estimation.refine.occlusion import DepthCache
-from estimation.refine.search import smooth_path
+from estimation.refine.results import EstimateResult, LinkReport
 from estimation.refine.self_check import (
     LinkTrust,
     SelfCheck,
@@ -94,32 +58,11 @@ from estimation.refine.self_check import (
     unit_sq_errors,
     vetoed,
 )
-from estimation.refine.settings import (
-    METHODS,
-    OPTIMIZERS,
-    EstimateResult,
-    EstimateSettings,
-    LinkReport,
-)
+from estimation.refine.settings import EstimateSettings
 from estimation.refine.splines import MotionSpline
 from estimation.refine.terms.landmark import LandmarkTargets
 from estimation.refine.terms.shading import MIN_EXPLAINED, Shading
 from estimation.refine.video_terms import VideoTerms
-
-__all__ = [
-    "METHODS",
-    "OPTIMIZERS",
-    "EstimateResult",
-    "EstimateSettings",
-    "LinkProblem",
-    "LinkReport",
-    "VideoTerms",
-    "estimate_motion",
-    "refine_from",
-    "smooth_path",
-]
-
-os.environ.setdefault("MUJOCO_GL", "egl")
 
 
 @dataclass
@@ -159,15 +102,8 @@ def _solve_link(run: _Run, s: EstimateSettings, li: int, fps: float
     """Solve one link in one run: ``(problem, solution x, cost before, cost after, evaluations)``."""
     prob = LinkProblem(run.terms, s, run.ms, run.ms0, li, run.keys, fps,
                        key_weights=run.key_weights)  # fmt: skip
-    start_x, n_coarse = None, 0
-    if s.coarse_blur_px > 0:
-        # coarse to fine: a blurred image first widens the basin of attraction (a shank
-        # can be 10 pixels off the spline)
-        coarse = LinkProblem(run.terms, s, run.ms, run.ms0, li, run.keys, fps, coarse=True,
-                             key_weights=run.key_weights)  # fmt: skip
-        start_x, _, _, n_coarse = coarse.solve()
-    x, c0, c1, nfev = prob.solve(start_x)
-    return prob, x, c0, c1, nfev + n_coarse
+    x, c0, c1, nfev = prob.solve()
+    return prob, x, c0, c1, nfev
 
 
 def _refine(run: _Run, s: EstimateSettings, fps: float, reports: list[LinkReport] | None = None,
@@ -208,7 +144,7 @@ def refine_from(body: Body, camera: Camera, frames: np.ndarray, key_frames: np.n
     """The patent's level-by-level pass from a start of the caller's, without the self-check.
 
     For measurements that ask where the objective takes a motion that starts elsewhere
-    than at the spline (``benchmarks/start_at_truth.py`` starts it at the truth). The
+    than at the spline (``python -m benchmarks.research.start_at_truth`` starts it at the truth). The
     prior still pulls towards the spline through the keyframes, as in
     :func:`estimate_motion`.
 
@@ -304,11 +240,9 @@ def _self_check(folds: list[_Run], candidates: tuple[float, ...], z: float, veto
         e = np.concatenate([errs[i][u] for i in everyone])
         trust.append(LinkTrust(name, weights[name], tuple(float(v) for v in e.sum(0)),
                                tuple(tuple(float(v) for v in row) for row in e)))  # fmt: skip
-    signed = np.degrees(np.stack([spline[:, 7:] - truth[:, 7:], whole[:, 7:] - truth[:, 7:]], -1))
     check = SelfCheck(len(truth), len(folds), hinge_error_deg(spline, truth),
                       hinge_error_deg(np.concatenate(crossed), truth), hinge_error_deg(whole, truth),
-                      tuple(trust), sum(f.seconds for f in folds), veto_all,
-                      tuple(tuple((float(a), float(b)) for a, b in k) for k in signed))  # fmt: skip
+                      tuple(trust), sum(f.seconds for f in folds), veto_all)  # fmt: skip
     return weights, check
 
 
@@ -357,15 +291,7 @@ def estimate_motion(
     s = user_s.for_input(landmarks is not None)  # what this run uses (the result keeps user_s)
     start = time.perf_counter()
     n = len(frames)
-    keys = np.asarray(key_frames, dtype=np.int64)
-    key_qpos = np.asarray(key_qpos, dtype=np.float64)
-    if keys[0] != 0 or keys[-1] != n - 1:
-        raise InputError("the first and the last estimated frame must be keyframes")
-    if key_weights is not None:
-        key_weights = np.asarray(key_weights, dtype=np.float64)
-        if key_weights.shape != keys.shape or not np.all(key_weights > 0):
-            raise InputError(f"keyframe weights must be {len(keys)} positive numbers")
-        key_weights = np.minimum(key_weights, 1.0)
+    keys, key_qpos, key_weights = _checked_keys(n, key_frames, key_qpos, key_weights)
     ms0 = MotionSpline.from_keyframes(keys, key_qpos).subdivide_every(s.knot_step)
     all_frames = np.arange(n)
     spline_qpos = ms0.qpos(all_frames)
@@ -393,19 +319,49 @@ def estimate_motion(
                                      s.trust_per)  # fmt: skip
         ms = blend_links(ms0, main.ms, weights)
         if progress:
-            # only what the refinement moved, by more than 1e-3 rad (0.06 deg) or 1 mm:
-            # the kept links and the held hinges do not count
-            c0, c1 = np.asarray(ms0.spline.control), np.asarray(main.ms.spline.control)
-            moved = [k for k in weights
-                     if np.abs(c1[:, unit_channels(k)] - c0[:, unit_channels(k)]).max() > 1e-3]  # fmt: skip
-            kept = [k for k in moved if weights[k] < 1.0]
-            what = "no veto" if not check.vetoed else "the veto keeps the spline"
-            unit = "hinges" if s.trust_per == "hinge" else "links"
-            print(f"self-check ({what}): of the {len(moved)} {unit} the refinement moved, the "
-                  f"spline kept for {len(kept)}: {', '.join(kept) or 'none'}", file=sys.stderr)  # fmt: skip
+            print(_choices_line(ms0, main.ms, weights, check, s.trust_per), file=sys.stderr)
     return EstimateResult(ms.qpos(all_frames), spline_qpos, reports, time.perf_counter() - start,
                           renders, user_s, check, main.ms.qpos(all_frames), main.seconds,
                           None if main.shading is None else main.shading.to_json())  # fmt: skip
+
+
+def _checked_keys(n: int, key_frames: np.ndarray, key_qpos: np.ndarray,
+                  key_weights: np.ndarray | None
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:  # fmt: skip
+    """The keyframes as arrays, checked for an estimate of ``n`` frames; the weights
+    capped at 1.
+
+    Raises:
+        InputError: the first or the last frame is not a keyframe, or the weights are
+            not one positive number per keyframe.
+    """
+    keys = np.asarray(key_frames, dtype=np.int64)
+    key_qpos = np.asarray(key_qpos, dtype=np.float64)
+    if keys[0] != 0 or keys[-1] != n - 1:
+        raise InputError("the first and the last estimated frame must be keyframes")
+    if key_weights is not None:
+        key_weights = np.asarray(key_weights, dtype=np.float64)
+        if key_weights.shape != keys.shape or not np.all(key_weights > 0):
+            raise InputError(f"keyframe weights must be {len(keys)} positive numbers")
+        key_weights = np.minimum(key_weights, 1.0)
+    return keys, key_qpos, key_weights
+
+
+def _choices_line(ms0: MotionSpline, refined: MotionSpline, weights: dict[str, float],
+                  check: SelfCheck, per: str) -> str:  # fmt: skip
+    """The terminal's line on what the self-check kept at the spline.
+
+    Only what the refinement moved counts, by more than 1e-3 rad (0.06 deg) or 1 mm:
+    the kept links and the held hinges do not.
+    """
+    c0, c1 = np.asarray(ms0.spline.control), np.asarray(refined.spline.control)
+    moved = [k for k in weights
+             if np.abs(c1[:, unit_channels(k)] - c0[:, unit_channels(k)]).max() > 1e-3]  # fmt: skip
+    kept = [k for k in moved if weights[k] < 1.0]
+    what = "no veto" if not check.vetoed else "the veto keeps the spline"
+    unit = "hinges" if per == "hinge" else "links"
+    return (f"self-check ({what}): of the {len(moved)} {unit} the refinement moved, the "
+            f"spline kept for {len(kept)}: {', '.join(kept) or 'none'}")
 
 
 def shading_line(sh: Shading | None) -> str:

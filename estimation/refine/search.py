@@ -31,6 +31,9 @@ from bodymodel.ranges import joint_range_deg
 from bodymodel.skeleton import DOF_NAMES
 from estimation.refine.settings import EstimateSettings
 
+FLEXION = 1
+"""A joint's flexion channel (``<joint>_y``: forward and back) among its three."""
+
 _RANGE_MARGIN = np.deg2rad(5.0)  # the search may go this far past a hinge's range
 
 
@@ -43,8 +46,8 @@ class _Terms(Protocol):
 class SearchProblem(Protocol):
     """What the search reads of one link's problem (a :class:`LinkProblem`).
 
-    ``ch``: (nch,) the DOF indices of the free links' channels; ``ch_of``: each free
-    link's slice of them; ``mv``: (nmv,) the ones the solve moves (indices into ``ch``;
+    ``ch``: (nch,) the DOF indices of the link's channels; ``mv``: (nmv,) the ones the
+    solve moves (indices into ``ch``;
     the control values ``x`` are (nr, nmv), row-major); ``rows``: (nr,) the control rows
     that move; ``bf``: (F, nr) their basis weights per frame; ``base``: (F, nch) the
     channel values from everything else;
@@ -55,7 +58,6 @@ class SearchProblem(Protocol):
     t: _Terms
     link: int
     ch: np.ndarray
-    ch_of: dict[int, slice]
     mv: np.ndarray
     nmv: int
     rows: np.ndarray
@@ -139,7 +141,6 @@ def search(problem: SearchProblem, x: np.ndarray) -> np.ndarray:
     fixed[np.asarray(problem.ref_b)] = True
     values = problem.channel_values(x)
     target = values.copy()
-    sl = problem.ch_of[problem.link]
     only = None if problem.link == 0 else problem.link  # the root: the whole trunk
     # each move: (the change of the channel values per unit of shift, its channel)
     moves: list[tuple[np.ndarray, int | None]] = []
@@ -153,7 +154,7 @@ def search(problem: SearchProblem, x: np.ndarray) -> np.ndarray:
     else:
         # flexion (y) only: in a walk or a run it is what the spline misses most;
         # shifts of the sideways and twist hinges found this way mostly mimic it
-        moves = [(np.eye(nch)[sl.start + 1], sl.start + 1)]
+        moves = [(np.eye(nch)[FLEXION], FLEXION)]
     for direction, c in moves:
         shifts, allowed, unit = search_shifts(problem, target, c)
         table = np.full((len(shifts), problem.n_frames), np.inf)
@@ -165,8 +166,8 @@ def search(problem: SearchProblem, x: np.ndarray) -> np.ndarray:
         path = smooth_path(table, shifts / unit, fixed, problem.s.search_smooth)
         target[~fixed] += shifts[path][~fixed, None] * direction
     problem.search_target = target
-    # least squares fit of the control values to the found curve (own moving channels)
-    own = np.flatnonzero((problem.mv >= sl.start) & (problem.mv < sl.stop))  # into x's columns
+    # least squares fit of the control values to the found curve (the moving channels)
+    own = np.arange(problem.nmv)  # into x's columns
     cols = problem.mv[own]  # the same channels, into the values' columns
     xm = x.reshape(nr, problem.nmv).copy()
     lam = 1e-3 * float(np.trace(problem.bf.T @ problem.bf)) / nr

@@ -19,16 +19,11 @@ estimates without them and compares the result with them at the held-out frames:
   different motion behind the keyframes, a link the camera cannot see), the hinge
   stays at the spline, and where it helps, it is used. Per hinge rather than per link
   because a link's refinement often gains on its flexion and loses on its other two
-  hinges (the Mixamo walk's left shoulder: flexion unchanged, abduction 2.6 -> 5.3
-  degrees).
-- **Why not blends by default.** With half the keyframes the spline is much worse than
-  with all of them, while the image's error stays what it is; a blend of two estimates
-  with unrelated errors then beats both at the held-out frames, and the fold picks it,
-  but with every keyframe the spline alone is better. On the tuning clips (walk, run,
-  every 15 frames) the choice among (0, 1), (0, 0.5, 1) and quarters gave the same
-  error within 0.1 degrees; on a video of a different motion behind the keyframes
-  (``tests/estimation/refine/test_generalise.py``) half blends came out 25 % worse than the
-  spline, the choice between the two alone stays within 10 %.
+  hinges.
+- **No blends by default.** With half the keyframes the spline is much worse than with
+  all of them, while the image's error stays what it is; a blend of two estimates with
+  unrelated errors then beats both at the held-out frames, and the fold picks it, but
+  with every keyframe the spline alone is better. So the choice is between the two.
 - **The veto.** Chosen hinge by hinge, the refinement can still lose as a whole: each
   choice errs now and then, and at the user's spacing the spline is better than at the
   folds' doubled one. So the choices are scored cross-fitted too (below), as squared
@@ -36,13 +31,8 @@ estimates without them and compares the result with them at the held-out frames:
   degrees, left out), and when they do not beat the spline there, every hinge keeps the
   spline (``trust_veto``, :func:`vetoed`). With three keyframes there is one fold and
   one held-out keyframe: nothing can cross-check its choices, and the veto keeps the
-  spline (on the benchmark's two such rows, the slowed Mixamo walk every 30 frames, the
-  choices made on that one keyframe took the result to 1.000 and 1.129 of the spline).
-  Over the 96 benchmark rows (replayed, ``estimation_before_prior_fix.json``): on
-  walk and run, which chose everything else, it costs the mean ratio 0.805 -> 0.820, so
-  they would not have chosen it; it is there for the target that no row be worse than
-  its spline: on the other rows, those above 1.0 go from 21 to 1 and the worst from
-  1.528 to 1.016 (mean 0.906 -> 0.889).
+  spline. The veto is there so that no estimate be worse than its spline; it costs
+  the clips where the refinement helps a little of their gain (docs/benchmarks.md).
 - **Cross-fitted figures.** Each fold is scored with the choices that the *other*
   fold's errors make, and the figures reported are the folds' errors at their held-out
   frames with those choices: a choice is never scored on the frames that made it, so
@@ -58,9 +48,9 @@ estimates without them and compares the result with them at the held-out frames:
 Held-out keyframes double the spacing of the keyframes that remain, so the self-check
 measures the method at twice the user's spacing: its figures are larger than the error
 of the real run. They correlate with the real error, and their verdict (refinement
-better than the spline or not) matched the truth in about two benchmark rows of three:
-where the refinement helps with every keyframe but not with half of them, the check
-keeps the spline and loses that gain (see the README's benchmark).
+better than the spline or not) matches the truth in about two cases of three: where the
+refinement helps with every keyframe but not with half of them, the check keeps the
+spline and loses that gain (docs/benchmarks.md).
 """
 
 from __future__ import annotations
@@ -183,9 +173,6 @@ class SelfCheck:
         seconds: time spent on the folds (s).
         vetoed: the cross-fitted choices did not beat the spline (:func:`vetoed`), so
             every link kept it.
-        hinge_errors: per held-out keyframe (the folds' one after the other), per hinge
-            (``HINGE_NAMES``), the signed error (deg) of the spline and of the whole
-            refinement: (n_held, 30, 2) as nested tuples.
     """
 
     held_out: int
@@ -196,7 +183,6 @@ class SelfCheck:
     trust: tuple[LinkTrust, ...] = field(default=())
     seconds: float = 0.0
     vetoed: bool = False
-    hinge_errors: tuple[tuple[tuple[float, float], ...], ...] = ()
 
     def summary(self) -> str:
         """The line the command prints."""

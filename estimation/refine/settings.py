@@ -1,25 +1,18 @@
-"""How to estimate and what comes back: the settings and the result types.
-
-- :class:`EstimateSettings`: every choice of the method (weights, the search's ranges
-  in degrees and metres, sample counts, blur in pixels), frozen and checked on creation.
-- :class:`LinkReport`: one link's solve (objective before and after, evaluations,
-  seconds, each term's share).
-- :class:`EstimateResult`: the (F, 37) estimate, the (F, 37) spline it started from and
-  the per-link reports.
-
-``METHODS`` and ``OPTIMIZERS`` name the allowed ``method`` and ``optimizer``.
+"""How to estimate: :class:`EstimateSettings`, every choice of the method (weights, the
+search's ranges in degrees and metres, sample counts, blur in pixels), frozen and checked
+on creation. ``METHODS`` and ``OPTIMIZERS`` name the allowed ``method`` and ``optimizer``.
 """
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
-import estimation.refine.terms.costs as costs
 from bodymodel.errors import InputError
 from bodymodel.skeleton import LINK_NAMES
-from estimation.refine.self_check import TRUST_UNITS, TRUST_WEIGHTS, TRUST_Z, SelfCheck
+from estimation.refine.self_check import TRUST_UNITS, TRUST_WEIGHTS, TRUST_Z
+from estimation.refine.terms.luminance import LUMINANCE_FORMS, REFERENCES
 
 METHODS = ("spline", "luminance", "patent")
 OPTIMIZERS = ("scipy", "nlopt")
@@ -27,63 +20,61 @@ OPTIMIZERS = ("scipy", "nlopt")
 
 @dataclass(frozen=True)
 class EstimateSettings:
-    """How to estimate (defaults chosen on the benchmark, see README).
+    """How to estimate. Every field is checked on creation.
+
+    The estimator's defaults were chosen on the walk and the run and their variants (the
+    tuned rows of ``python -m benchmarks.synthetic_video``); the ``landmark_`` defaults
+    on Pose2Sim's cam01 (``python -m benchmarks.real_video``). docs/benchmarks.md gives
+    the figures, CHANGELOG.md each change.
 
     Attributes:
         method: ``spline`` (the initial estimate alone), ``luminance`` (alpha = 0) or
             ``patent`` (torque plus luminance).
-        luminance: ``pixel`` or ``region`` (eq. 14's two forms).
+        luminance: ``pixel`` or ``region`` (eq. 14's two forms,
+            :mod:`estimation.refine.terms.luminance`).
         reference: for ``pixel``: ``keyframe`` (template at the bracketing keyframes),
             ``previous`` (frame f-1) or ``both``.
         optimizer: ``scipy`` (least_squares, trf) or ``nlopt`` (BOBYQA).
         fixed_base: the patent's fixed base for the torques.
         alpha: weight of the torque term (its share at the start of a solve).
         beta: weight of the luminance term (its share at the start).
-        silhouette: weight of the silhouette term (cost of a subtree entirely off the
+        silhouette: weight of the silhouette term (cost of a link entirely off the
             silhouette, in the units where the luminance term starts at ``beta``).
         luminance_robust: the luminance residuals' robust loss (pseudo-Huber) at this
             many robust standard deviations of the start's residuals; 0: plain squares.
         spline_links: links that keep the spline (not refined) when there are no
-            landmarks: the image alone says too little about them (the torso's bend and
-            the head's turn at 320x240; chosen on the tuned rows, README "Motion from
-            video").
+            landmarks: at 320x240 the image alone says too little of the torso's bend
+            and the head's turn.
         landmark_spline_links: the same when there are landmarks (which see the
-            shoulders, hips and face): none by default (chosen on Pose2Sim cam01: 64 mm
-            refining every link, 65 keeping the torso and head).
-        cover: weight of the cover term (:mod:`estimation.refine.terms.cover`: the person's
-            pixels a link should cover and does not pay their distance to it; the
-            silhouette's other side), in the silhouette's units; 0 leaves it out.
-        landmark_cover: the cover term's weight when there are landmarks: 0 (off),
-            chosen on Pose2Sim cam01: 61 mm PA-MPJPE with it at 1 and at 0, and 1.31
-            against 0.82 s per frame (one other process beside each).
+            shoulders, hips and face): none.
+        cover: weight of the cover term (:mod:`estimation.refine.terms.cover`: the
+            person's pixels a link should cover and does not pay their distance to it),
+            in the silhouette's units; 0 leaves it out.
+        landmark_cover: the cover term's weight when there are landmarks (0: off).
         cover_pixels: the most silhouette pixels per frame the cover term draws.
-        prior: strength of the sensitivity-weighted prior towards the spline.
+        prior: strength of the sensitivity-weighted prior towards the spline
+            (:mod:`estimation.refine.terms.prior`).
         depth_prior: weight of the root depth prior (cost of a 2 cm mean depth drift).
         narrow_range_deg: hinges whose anatomical range is at most this wide (knee and
             elbow sideways tilt) get the full prior whatever the image says.
         held_range_deg: without landmarks, hinges whose anatomical range is at most
             this wide keep their spline (left out of the solve, which costs them
-            nothing): 80, the knees' and elbows' sideways tilts, the knees' twists and the hips'
-            abduction. Chosen on walk and run (keyframes every 15, 3 deg of noise, the
-            refinement taken whole: mean ratio 0.866 at 0 (none held), 0.859 holding
-            the 40-degree ones, 0.829 at 80, 0.829 at 100); fitted freely they drift to
-            mimic the large hinges of the same joint, which a 320x240 image cannot tell
-            apart.
+            nothing): at 80, the knees' and elbows' sideways tilts, the knees' twists
+            and the hips' abduction, which a 320x240 image cannot tell from the large
+            hinges of the same joint.
         landmark_held_range_deg: the same with landmarks (0 holds none: the landmarks
-            see the knees and hips, and cam01 chose the landmark defaults without it).
+            see the knees and hips).
         knot_step: largest knot spacing after subdivision (frames).
         max_iter: iterations (function evaluations) per link solve.
         passes: sweeps over all levels.
-        max_samples: surface samples per subtree in one link's solve.
+        max_samples: surface samples per link solve (the root's: over the trunk).
         blur_px: Gaussian blur of the frames (pixels, sigma) for smoother costs.
-        coarse_blur_px: blur of a first, coarse solve of each link (0: none), whose
-            silhouette term also reaches three times further.
         min_cos: drop samples seen at a grazing angle (normal to camera cosine below
             this): their pixels mix the link with what lies behind it.
         move_px: re-render a frame when its pose moved this far on the image (pixels).
         search: before the local solve, search shifts of the flexion (the root's
-            rotation) frame by frame and fit the spline to a smooth path through the
-            best (see :func:`estimation.refine.search.search`).
+            rotation and position) frame by frame and fit the spline to a smooth path
+            through the best (:func:`estimation.refine.search.search`).
         search_deg: the largest shift searched (deg), within the hinge's anatomical
             range.
         search_root_deg: the largest shift of the root's rotation searched (deg).
@@ -93,44 +84,36 @@ class EstimateSettings:
         search_smooth: weight of the path's smoothness in the search (per 10 deg).
         shading: compare the samples' albedo instead of their brightness: their
             brightness divided by the scene's shading of their normals, fitted at the
-            keyframes (:mod:`estimation.refine.terms.shading`); used only where a fit on half of
-            the links predicts the other half's brightness change between keyframes
-            (with exact keyframes, not with noisy ones). Off by default: with exact
-            keyframes it helped the walk, the run and the spin and hurt the jump
-            (README, "The scene's shading").
-        subtree: fit a link from its whole subtree's surface (the links it carries, at
-            their current relative pose) instead of its own (the root: from the trunk
-            either way).
-        joint_children: move the joints of the links hanging from a link in its solve
-            too (their result is only the start of their own level's solve), so that a
-            child that is still at the spline does not drag its parent.
+            keyframes (:mod:`estimation.refine.terms.shading`); used only where a fit on
+            half of the links predicts the other half's brightness change between
+            keyframes (with exact keyframes, not with noisy ones). Off by default: with
+            exact keyframes it helped some clips and hurt others (docs/benchmarks.md).
         free_keys: let keyframe values move (with a prior of ``key_sigma_deg``) when the
             keyframes are not trusted; by default they stay exactly as given.
         key_sigma_deg: standard deviation of that prior (deg; cm for root positions).
         self_check: hold out inner keyframes in two folds, estimate without them, and
-            choose per link how far to move from the spline towards the refinement
-            from the error at the held-out frames (:mod:`estimation.refine.self_check`);
-            about three times the work.
+            choose per hinge between the spline and the refinement from the error at
+            the held-out frames (:mod:`estimation.refine.self_check`); about three
+            times the work.
         trust_weights: the blends between spline (0) and refinement (1) the self-check
-            chooses from, per link; it must offer 0.
-        trust_z: how sure the self-check must be before it moves a link from the
+            chooses from, per unit; it must offer 0.
+        trust_z: how sure the self-check must be before it moves a unit from the
             spline: the refinement's mean gain at the held-out keyframes must exceed
             this many standard errors (0: the least error decides).
         trust_per: what the self-check chooses a weight for: ``"hinge"`` (each hinge
             alone, and the pelvis) or ``"link"`` (each link's hinges together).
-        trust_veto: keep the spline for every link when the self-check's cross-fitted
+        trust_veto: keep the spline for every unit when the self-check's cross-fitted
             estimate (each fold scored with the choices of the other) is not better
-            than the spline at the held-out keyframes (:mod:`estimation.refine.self_check`).
+            than the spline at the held-out keyframes.
         landmark_weight: weight of the 2D landmark term when landmarks are given
-            (:mod:`estimation.refine.terms.landmark`; 0 leaves them out). 3, chosen on the
-            Pose2Sim recording's cam01 (joint positions); 0.3 gives better hinge angles
-            on clean synthetic video (README, "Benchmarks").
+            (:mod:`estimation.refine.terms.landmark`; 0 leaves them out); 0.3 gives
+            better hinge angles on clean synthetic video, 3 better joint positions on
+            real footage.
         landmark_sigma: one unit of landmark error, as a share of the person's height in
             the image.
         landmark_cap: where a landmark's error saturates (units of ``landmark_sigma``).
         landmark_direction_weight: weight of the 3D landmarks' bone directions when the
-            landmarks have them (:mod:`estimation.refine.terms.landmark`; 0 leaves them out; 3,
-            chosen on cam01 with the landmark weight).
+            landmarks have them (0 leaves them out).
         landmark_direction_sigma: one unit of direction error (unit-vector difference;
             0.2 is about 11 degrees).
         seed: seed of the sample subsets (and nlopt), so that runs repeat exactly.
@@ -160,7 +143,6 @@ class EstimateSettings:
     passes: int = 1
     max_samples: int = 500
     blur_px: float = 1.0
-    coarse_blur_px: float = 0.0
     min_cos: float = 0.35
     move_px: float = 1.0
     search: bool = True
@@ -169,9 +151,7 @@ class EstimateSettings:
     search_root_m: float = 0.15
     search_step_deg: float = 5.0
     search_smooth: float = 0.1
-    subtree: bool = False
     shading: bool = False
-    joint_children: bool = False
     free_keys: bool = False
     key_sigma_deg: float = 3.0
     self_check: bool = True
@@ -187,8 +167,8 @@ class EstimateSettings:
     seed: int = 0
 
     def __post_init__(self) -> None:
-        checks = (("method", METHODS), ("luminance", costs.LUMINANCE_FORMS),
-                  ("reference", costs.REFERENCES), ("optimizer", OPTIMIZERS),
+        checks = (("method", METHODS), ("luminance", LUMINANCE_FORMS),
+                  ("reference", REFERENCES), ("optimizer", OPTIMIZERS),
                   ("trust_per", TRUST_UNITS))  # fmt: skip
         for name, allowed in checks:
             if getattr(self, name) not in allowed:
@@ -196,7 +176,7 @@ class EstimateSettings:
                     f"{name} must be one of {', '.join(allowed)}, got {getattr(self, name)!r}"
                 )
         for name in ("alpha", "beta", "silhouette", "cover", "landmark_cover", "luminance_robust", "prior",
-                     "depth_prior", "held_range_deg", "landmark_held_range_deg", "blur_px", "coarse_blur_px", "move_px", "search_deg", "search_root_deg",
+                     "depth_prior", "held_range_deg", "landmark_held_range_deg", "blur_px", "move_px", "search_deg", "search_root_deg",
                      "search_root_m", "search_smooth", "trust_z", "landmark_weight",
                      "landmark_direction_weight"):  # fmt: skip
             v = getattr(self, name)
@@ -231,68 +211,3 @@ class EstimateSettings:
             return self
         return replace(self, spline_links=self.landmark_spline_links,
                        held_range_deg=self.landmark_held_range_deg, cover=self.landmark_cover)  # fmt: skip
-
-
-@dataclass
-class LinkReport:
-    """One link's solve: objective before and after, evaluations, seconds."""
-
-    level: int
-    link: str
-    cost_before: float
-    cost_after: float
-    evaluations: int
-    seconds: float
-    params: int
-    terms_before: dict[str, float] = field(default_factory=dict)
-    terms_after: dict[str, float] = field(default_factory=dict)
-
-
-@dataclass
-class EstimateResult:
-    """The estimate and how it was reached.
-
-    Attributes:
-        qpos: (F, 37) poses of the estimated frames.
-        spline_qpos: (F, 37) the initial spline estimate.
-        links: per-link reports in solve order.
-        seconds: wall time of the whole estimate (s).
-        renders: depth/mask renders made.
-        settings: the settings used.
-        self_check: what the held-out keyframes said (None without the self-check).
-        refined_qpos: (F, 37) the refinement taken whole, before the self-check's
-            per-link blends (``qpos`` itself without the self-check).
-        refine_seconds: the time of the refinement alone, without the self-check (s).
-        shading: the shading fitted at the keyframes
-            (:meth:`estimation.refine.terms.shading.Shading.to_json`: whether it was used, the share
-            of the brightness change it explains ...), None when none was fitted.
-    """
-
-    qpos: np.ndarray
-    spline_qpos: np.ndarray
-    links: list[LinkReport]
-    seconds: float
-    renders: int
-    settings: EstimateSettings
-    self_check: SelfCheck | None = None
-    refined_qpos: np.ndarray | None = None
-    refine_seconds: float = 0.0
-    shading: dict | None = None
-
-    def report(self) -> dict:
-        """JSON-ready report: per level and link, cost before and after, evaluations, seconds."""
-        levels: dict[str, list] = {}
-        for r in self.links:
-            levels.setdefault(str(r.level), []).append(asdict(r))
-        n = len(self.qpos)
-        return {
-            "settings": asdict(self.settings),
-            "frames": n,
-            "seconds": self.seconds,
-            "seconds_per_frame": self.seconds / max(n, 1),
-            "refine_seconds": self.refine_seconds,
-            "renders": self.renders,
-            "levels": levels,
-            "self_check": None if self.self_check is None else self.self_check.to_json(),
-            "shading": self.shading,
-        }

@@ -1,4 +1,4 @@
-"""Initial estimate by splines (METHOD.md "Initial estimate by splines", 【0012】, eq. 10).
+"""Initial estimate by splines (【0012】, eq. 10; docs/method.md).
 
 Every degree of freedom is a piecewise cubic Bezier curve over the frame number (the
 curve parameter ``t`` is the frame number itself). Between two knots ``t_i < t_{i+1}``
@@ -7,7 +7,7 @@ keyframe values (fixed) or, after subdivision, free values between keyframes.
 
 Hermite interpolation gives the inner control points from tangents at the knots:
 ``P_3i+1 = Q_i + h_i m_i / 3`` and ``P_3i+2 = Q_i+1 - h_i m_i+1 / 3`` with ``h_i`` the
-knot spacing in frames. Eq. 10 is garbled in print; we read it (as METHOD.md does) as a
+knot spacing in frames. Eq. 10 is garbled in print; we read it as a
 centred difference: ``m_i = (Q_i+1 - Q_i-1) / (t_i+1 - t_i-1)`` at inner knots and the
 one-sided difference at the two ends. For a scalar curve "normalising" the tangent would
 reduce it to a sign, so the slope keeps its magnitude (Catmull-Rom on uneven knots).
@@ -28,16 +28,13 @@ walk.
 
 Which way round between two keyframes (:func:`turn_keys`): a step of more than 180
 degrees looks, from its two ends, like the shorter step the other way. A spin at 8
-degrees a frame with a keyframe every 15 frames has such steps (up to 198 degrees in the
-benchmark's 720-degree spin), and the short way turns the body backwards between them:
-26 degrees of mean root error, 177 at worst. So each step between keyframes is taken
-the short or the long way round, whichever keeps the angular rate (in the world frame)
-closest to its neighbours' (a Viterbi pass over the steps; a lone step, or a tie, takes
-the short way), and a long step gets a key at its middle on the long way. On the
-benchmark's spin every 15 frames the spline's mean root error goes from 26 to 1.3
-degrees (the worst from 177 to 5); every 30 frames, with steps of up to 325 degrees
-while the spin speeds up and slows down, the rates cannot tell and it stays at 48. The
-walk, the run and the CMU walk (steps of at most 51 degrees) are unchanged.
+degrees a frame with a keyframe every 15 frames has such steps, and the short way turns
+the body backwards between them. So each step between keyframes is taken the short or
+the long way round, whichever keeps the angular rate (in the world frame) closest to its
+neighbours' (a Viterbi pass over the steps; a lone step, or a tie, takes the short way),
+and a long step gets a key at its middle on the long way. Where the rates cannot tell
+(steps of more than about 300 degrees while a spin speeds up and slows down) the
+keyframes are too far apart for any spline (docs/benchmarks.md, the spin).
 """
 
 from __future__ import annotations

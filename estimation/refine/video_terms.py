@@ -2,8 +2,8 @@
 
 :class:`VideoTerms` holds
 
-- ``images``: (F, H, W) float32 luminance by Gaussian blur sigma (pixels; 0.0 is the
-  raw video, plus ``blur_px`` and ``coarse_blur_px``, coarse to fine as on a pyramid);
+- ``images``: (F, H, W) float32 luminance, blurred by a Gaussian of ``blur_px`` pixels
+  (sigma) for smoother costs;
 - ``dist``: (F, H, W) float32 distance (pixels) to the person's silhouette, 0 inside
   it: the person masks when given (a pose model's, ``hitogata landmarks``), otherwise
   what differs from the median frame of a fixed camera (which fails when the person
@@ -49,11 +49,9 @@ class VideoTerms:
                 f"the camera is {camera.width}x{camera.height} but the video is {w}x{h}"
             )
         raw = np.asarray(frames, dtype=np.float32)
-        # blurred copies by sigma (pixels): coarse to fine, as on an image pyramid
-        self.images: dict[float, np.ndarray] = {}
-        for sigma in {settings.blur_px, settings.coarse_blur_px} - {0.0}:
-            self.images[sigma] = np.stack([cv2.GaussianBlur(im, (0, 0), sigma) for im in raw])
-        self.images[0.0] = raw
+        sigma = settings.blur_px
+        self.images = (np.stack([cv2.GaussianBlur(im, (0, 0), sigma) for im in raw])
+                       if sigma > 0 else raw)  # fmt: skip
         if landmarks is not None and landmarks.pixels.shape[0] != f:
             raise InputError(f"the landmarks cover {landmarks.pixels.shape[0]} frames, the video {f}")
         self.landmarks = landmarks
@@ -91,7 +89,7 @@ class VideoTerms:
         (:func:`~estimation.refine.terms.shading.fit_shading`; the cache must hold those poses at those
         frames), and compare albedo from now on if the fit is usable. Returns the fit,
         used or not (None: too few samples to fit)."""
-        fit = fit_shading(self.body, self.camera, self.images[settings.blur_px], keys, key_qpos,
+        fit = fit_shading(self.body, self.camera, self.images, keys, key_qpos,
                           self.samples, [self.cache.occluders(i) for i in range(len(LINK_NAMES))],
                           settings.min_cos)  # fmt: skip
         self.shading = fit if fit is not None and fit.usable else None

@@ -2,8 +2,7 @@
 
 Every link wears a cube-mapped texture whose six faces differ in brightness and carry
 bands of different spacing, so that neither a twist about the long axis nor a slide
-along it leaves the image unchanged (a uniform cylinder hides its own twist, METHOD.md
-"Texture"). Behind the body stands a wall with a smooth random pattern (a fixed camera:
+along it leaves the image unchanged (a uniform cylinder hides its own twist). Behind the body stands a wall with a smooth random pattern (a fixed camera:
 the video's median frame is then a usable background), on the checker floor.
 
 Lighting differs from the default scene in one point: no cast shadows, since a shadow

@@ -1,6 +1,6 @@
 """The cover term: the person's pixels that a link should cover, and how far it is from them.
 
-The silhouette term (:mod:`estimation.refine.link_problem`) is one-sided: a link's samples
+The silhouette term (:mod:`estimation.refine.terms.silhouette`) is one-sided: a link's samples
 that fall off the person's silhouette pay, but a link that lies over the torso while
 the true arm sticks out beside it pays nothing. The cover term is the other side of the
 chamfer distance between the silhouette and the body's image:
@@ -26,6 +26,12 @@ from dataclasses import dataclass
 
 import cv2
 import numpy as np
+
+from bodymodel.camera.pinhole import Camera
+from estimation.refine.terms.term import ImageTerm, LinkView, per_frame_block
+
+COVER_SAMPLES = 160
+"""Surface samples the cover term measures against (a subset of the link's)."""
 
 
 @dataclass(frozen=True)
@@ -138,3 +144,55 @@ def sample_gap_px(uv: np.ndarray, targets: CoverTargets) -> float:
     if not sel.any():
         return 1.0
     return float(np.percentile(nearest_sample_px(uv, targets.pixels)[sel], 90))
+
+
+class CoverTerm(ImageTerm):
+    """The cover term of one link's solve: one row per (frame, target pixel).
+
+    Args:
+        targets: the person's pixels the link's move can change (:func:`cover_targets`).
+        columns: (n,) the surface samples measured against (indices into the link's).
+        gap_px: how far covered pixels lie from the samples (:func:`sample_gap_px`).
+        weight: the term's weight (``EstimateSettings.cover``), in the silhouette's units.
+        cap_px: where a pixel's residual saturates (pixels).
+    """
+
+    name = "cover"
+
+    def __init__(self, targets: CoverTargets, columns: np.ndarray, gap_px: float, weight: float,
+                 cap_px: float) -> None:  # fmt: skip
+        self.targets, self.columns, self.gap_px, self.cap_px = targets, columns, gap_px, cap_px
+        coef = np.sqrt(weight * targets.weight / targets.total)
+        self.blocks = [per_frame_block("cover", coef)]
+
+    def measure(self, view: LinkView) -> dict[str, np.ndarray]:
+        return {"cover": cover_residuals(view.uv[:, self.columns], self.targets, self.gap_px,
+                                         self.cap_px)}  # fmt: skip
+
+
+def cover_term(fg: np.ndarray, mask: np.ndarray, links: list[int], camera: Camera,
+               points: np.ndarray, weight: float, per_frame: int, rng: np.random.Generator,
+               cap_px: float) -> CoverTerm | None:  # fmt: skip
+    """The cover term of the samples at (F, N, 3) world ``points`` of ``links``, or None
+    when no pixel needs covering.
+
+    Args:
+        fg: (F, H, W) bool, the person's silhouette.
+        mask: (F, H, W) link index of the current estimate's render.
+        links: the links the samples lie on.
+        camera: the camera.
+        points: (F, N, 3) the samples in the world at the start of the solve (m).
+        weight: ``EstimateSettings.cover``.
+        per_frame: the most target pixels drawn per frame.
+        rng: for the draws (target pixels, then sample subset).
+        cap_px: where residuals saturate (pixels); pixels count within three caps.
+    """
+    targets = cover_targets(fg, mask, links, 3 * cap_px, per_frame, rng, cap_px)
+    if targets.total <= 0:
+        return None
+    n_s = points.shape[1]
+    columns = (np.sort(rng.choice(n_s, COVER_SAMPLES, replace=False))
+               if n_s > COVER_SAMPLES else np.arange(n_s))  # fmt: skip
+    uv, _ = camera.project(points[:, columns])
+    gap = sample_gap_px(np.nan_to_num(uv, nan=-1e3), targets)
+    return CoverTerm(targets, columns, gap, weight, cap_px)

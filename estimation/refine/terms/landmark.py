@@ -44,6 +44,7 @@ from estimation.body_points import (
     landmark_targets,
     point_offsets,
 )
+from estimation.refine.terms.term import ImageTerm, LinkView, per_frame_block
 
 LINK_POINTS: dict[str, tuple[str, ...]] = {
     "pelvis": ("hip_l", "hip_r", "shoulder_l", "shoulder_r"),
@@ -196,3 +197,90 @@ def saturated_errors(camera: Camera, world: np.ndarray, targets: LandmarkTargets
     e = np.nan_to_num(e, nan=0.0)
     norm = np.linalg.norm(e, axis=-1, keepdims=True)
     return (e / np.sqrt(1.0 + (norm / cap) ** 2)).reshape(len(e), -1)
+
+
+class LandmarkTerm(ImageTerm):
+    """The 2D landmark term of one link's solve: two rows (u, v) per frame and point.
+
+    Args:
+        camera: the estimation's camera.
+        targets: the landmarks.
+        points: (n,) the points the link carries (indices into ``POINT_NAMES``).
+        local: (F, n, 3) those points in the link's frame (m).
+        weight: ``EstimateSettings.landmark_weight``.
+        cap: where a point's error saturates (units of ``targets.sigma_px``).
+    """
+
+    name = "landmarks"
+
+    def __init__(self, camera: Camera, targets: LandmarkTargets, points: np.ndarray,
+                 local: np.ndarray, weight: float, cap: float) -> None:  # fmt: skip
+        self.camera, self.targets, self.points, self.local, self.cap = (camera, targets, points,
+                                                                        local, cap)  # fmt: skip
+        w = targets.weight[: len(local), points]
+        coef = np.sqrt(weight / max(int((w > 0).sum()), 1)) * np.repeat(w, 2, 1)
+        self.blocks = [per_frame_block("lmk", coef)]
+
+    def measure(self, view: LinkView) -> dict[str, np.ndarray]:
+        world = np.einsum("fij,fnj->fni", view.rotation, self.local) + view.origin[:, None, :]
+        return {"lmk": saturated_errors(self.camera, world, self.targets, self.points, self.cap)}
+
+
+class DirectionTerm(ImageTerm):
+    """The 3D landmarks' bone directions in one link's solve: three rows per frame and bone.
+
+    Args:
+        camera: the estimation's camera (its rotation turns world vectors to its axes).
+        targets: the landmarks, with ``directions``.
+        bones: (B,) the bones the link carries (indices into ``BONES``).
+        ends: (B, 2) each bone's two ends in ``local``.
+        local: (F, n, 3) the bones' end points in the link's frame (m).
+        weight: ``EstimateSettings.landmark_direction_weight``.
+        sigma: one unit of unit-vector difference; cap: where it saturates (units).
+    """
+
+    name = "directions"
+
+    def __init__(self, camera: Camera, targets: LandmarkTargets, bones: np.ndarray,
+                 ends: np.ndarray, local: np.ndarray, weight: float, sigma: float,
+                 cap: float) -> None:  # fmt: skip
+        self.camera, self.targets, self.bones, self.ends = camera, targets, bones, ends
+        self.local, self.sigma, self.cap = local, sigma, cap
+        assert targets.direction_weight is not None
+        w = targets.direction_weight[: len(local), bones]
+        coef = np.sqrt(weight / max(int((w > 0).sum()), 1))
+        self.blocks = [per_frame_block("dir", coef * np.repeat(w, 3, 1))]
+
+    def measure(self, view: LinkView) -> dict[str, np.ndarray]:
+        ends = np.einsum("fij,fnj->fni", view.rotation, self.local) + view.origin[:, None, :]
+        return {"dir": direction_errors(self.camera.rotation, ends, self.targets, self.bones,
+                                        self.ends, self.sigma, self.cap)}  # fmt: skip
+
+
+def landmark_terms(body: Body, camera: Camera, targets: LandmarkTargets | None, pos: np.ndarray,
+                   rot: np.ndarray, link: int, weight: float, direction_weight: float,
+                   direction_sigma: float, cap: float) -> list[ImageTerm]:  # fmt: skip
+    """The landmark terms of one link's solve: the points, then the bone directions (when
+    the landmarks have 3D directions and the link carries a bone); none without
+    landmarks or at weight 0.
+
+    Args:
+        body: the body.
+        camera: the estimation's camera.
+        targets: the landmarks, or None.
+        pos: (F, 11, 3) link origins at the start (m); rot: (F, 11, 3, 3) their rotations.
+        link: the link solved.
+        weight, direction_weight, direction_sigma, cap: the ``landmark_`` settings.
+    """
+    if targets is None or weight <= 0:
+        return []
+    points = link_point_indices(link)
+    out: list[ImageTerm] = [LandmarkTerm(camera, targets, points,
+                                         points_in_link_frame(body, pos, rot, link), weight, cap)]  # fmt: skip
+    bones, ends_points, ends = link_bones(link)
+    if targets.directions is None or direction_weight <= 0 or not len(bones):
+        return out
+    local = points_in_link_frame(body, pos, rot, link, ends_points)
+    out.append(DirectionTerm(camera, targets, bones, ends, local, direction_weight,
+                             direction_sigma, cap))  # fmt: skip
+    return out

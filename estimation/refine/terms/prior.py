@@ -1,6 +1,6 @@
 """The sensitivity-weighted prior towards the spline, per degree of freedom.
 
-The prior holds what the image does not see (METHOD.md, "What a quick trial showed"): a
+The prior holds what the image does not see (docs/method.md, "Priors"): a
 probe measures the luminance term's stiffness ``H_d`` for a uniform shift of each
 channel (``_PROBE``: 1 degree for an angle, 1 cm for a root position); a DOF below 5 %
 of the best-seen one of its kind is held with ``prior * H_max``, one above 25 % is free,
@@ -122,3 +122,58 @@ def prior_weights(
         key_w = np.tile(np.sqrt(settings.beta / nr) / sigma, nr) * trust
         per_param = np.where(is_key, np.maximum(per_param, key_w), per_param)
     return PriorWeights(per_param, stiff, narrow)
+
+
+class PriorTerm:
+    """The prior's rows: ``weights * (x - xs)``, the control values' change from the spline.
+
+    Args:
+        weights: (nr * nmv,) from :func:`prior_weights`.
+        xs: (nr * nmv,) the spline's control values (the initial estimate).
+    """
+
+    name = "prior"
+
+    def __init__(self, weights: np.ndarray, xs: np.ndarray) -> None:
+        self.weights, self.xs = weights, xs
+
+    def residuals(self, x: np.ndarray) -> np.ndarray:
+        return self.weights * (x - self.xs)
+
+    def value(self, x: np.ndarray) -> float:
+        r = self.residuals(x)
+        return float(r @ r)
+
+    def jacobian(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+        """``(rows, cols, vals, n_rows)``: the diagonal."""
+        n = len(self.xs)
+        return np.arange(n), np.arange(n), self.weights, n
+
+
+class DepthPrior:
+    """The root's motion along the optical axis tied to the spline's (one camera does not
+    see depth): one row per control row, ``depth_prior`` for a 2 cm mean drift.
+
+    Args:
+        weight: ``EstimateSettings.depth_prior``.
+        axis: (3,) the camera's optical axis in the world.
+        xs: (nr * nmv,) the spline's control values; the first three of each row are
+            the root's position (m).
+        nmv: the moving channels per control row.
+    """
+
+    def __init__(self, weight: float, axis: np.ndarray, xs: np.ndarray, nmv: int) -> None:
+        self.axis, self.xs, self.nmv = axis, xs, nmv
+        self.nr = len(xs) // nmv
+        self.weight = float(np.sqrt(weight / self.nr) / 0.02)
+
+    def residuals(self, x: np.ndarray) -> np.ndarray:
+        dx = (x - self.xs).reshape(self.nr, self.nmv)[:, 0:3]
+        return self.weight * (dx @ self.axis)
+
+    def jacobian(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+        """``(rows, cols, vals, n_rows)``."""
+        nr = self.nr
+        rows = np.repeat(np.arange(nr), 3)
+        cols = (np.arange(nr)[:, None] * self.nmv + np.arange(3)).ravel()
+        return rows, cols, np.tile(self.weight * self.axis, nr), nr

@@ -1,20 +1,19 @@
 """The scene's shading of the body, fitted at the keyframes, so that luminance compares albedo.
 
 The luminance term compares a surface sample's brightness in each frame with its
-brightness at the keyframes (brightness constancy, METHOD.md). A link that turns under a
-light breaks that: its brightness changes although it is the same surface. On the run's
-swinging upper arms that change is as large as a 40-degree error of the arm's flexion
-makes (``benchmarks/objective_profile.py``; issue 9, stop 19), so the luminance there
-says little about the pose; rendered with ambient light only, the same arms' objective
-is sharp.
+brightness at the keyframes (brightness constancy, docs/method.md). A link that turns
+under a light breaks that: its brightness changes although it is the same surface. On
+the run's swinging upper arms that change is as large as a 40-degree error of the arm's
+flexion makes (``python -m benchmarks.research.objective_profile``), so the luminance
+there says little about the pose.
 
 For a matte surface under distant light, a sample's brightness is its albedo times the
 irradiance ``S(n)`` of its world normal ``n``, a smooth function that low-order
 spherical harmonics represent well (Ramamoorthi and Hanrahan, "An efficient
 representation for irradiance environment maps", 2001). Here the first order: four
-coefficients ``c``, ``S(n) = c . (1, n)``; the second order's nine fitted the punch's
-and the cartwheel's few informative rows whatever the light (cross-validated -48; a
-spread of 2.4). A sample seen at two keyframes with normals ``n1``, ``n2``
+coefficients ``c``, ``S(n) = c . (1, n)`` (the second order's nine overfit the few
+informative rows of motions where little moves). A sample seen at two keyframes with
+normals ``n1``, ``n2``
 and brightness ``I1``, ``I2`` gives ``I1 S(n2) - I2 S(n1) = 0``, linear and homogeneous
 in ``c``.
 
@@ -29,8 +28,7 @@ in ``c``.
 - Whether to use it: a fit on half of the links (those of even index, then odd: each
   half has trunk, arm and leg links) must explain at least :data:`MIN_EXPLAINED` of the
   other half's brightness change (in-sample, a few moving links' rows are explained
-  whatever the light: the punch, where only the arms move, 1.00 in-sample with nine
-  coefficients), and the irradiance must vary no more than :data:`MAX_SPREAD`.
+  whatever the light), and the irradiance must vary no more than :data:`MAX_SPREAD`.
 
 The luminance term then compares ``I / S(n)`` (:meth:`Shading.albedo`), the sample's
 albedo up to one scale. The fit needs keyframe poses that put each sample where the

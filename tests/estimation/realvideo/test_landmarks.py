@@ -10,6 +10,14 @@ import numpy as np
 import pytest
 
 from bodymodel.errors import InputError
+from estimation.realvideo.blazepose import (
+    Roi,
+    one_euro,
+    refine_from_heatmap,
+    square_tiles,
+    ssd_anchors,
+    weighted_nms,
+)
 from estimation.realvideo.landmarks import (
     Landmarks,
     extract_landmarks,
@@ -18,18 +26,7 @@ from estimation.realvideo.landmarks import (
     save_landmarks,
 )
 from estimation.realvideo.people import format_ranges, missing_ranges, parse_person, track_person
-from estimation.realvideo.pose_model import (
-    LANDMARK_NAMES,
-    Detection,
-    PoseResult,
-    Roi,
-    box_iou,
-    one_euro,
-    refine_from_heatmap,
-    square_tiles,
-    ssd_anchors,
-    weighted_nms,
-)
+from estimation.realvideo.pose_model import LANDMARK_NAMES, Detection, PoseResult, box_iou
 
 DATA = Path(__file__).resolve().parents[2] / "data" / "video"
 CAM01 = DATA / "pose2sim_cam01_540x960.mp4"

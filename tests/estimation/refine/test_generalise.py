@@ -17,7 +17,7 @@ from bodymodel.poses import load_poses
 from bodymodel.variants import mirror
 from bodymodel.video import VideoReader
 from estimation.evaluate import evaluate_qpos
-from estimation.refine.optimizer import EstimateSettings, estimate_motion
+from estimation.refine import EstimateSettings, estimate_motion
 from estimation.synthetic.procedural import cartwheel, spin
 from estimation.synthetic.synth import VIEWS, framing_camera, synthesise, synthetic_walk
 

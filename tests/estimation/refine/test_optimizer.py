@@ -17,14 +17,11 @@ from bodymodel.errors import InputError
 from bodymodel.render import BodyRenderer
 from bodymodel.skeleton import DOF_NAMES, LINK_NAMES
 from bodymodel.video import VideoReader
-from estimation.refine.optimizer import (
-    EstimateSettings,
-    LinkProblem,
-    VideoTerms,
-    estimate_motion,
-    refine_from,
-)
+from estimation.refine import EstimateSettings, estimate_motion, refine_from
+from estimation.refine.link_problem import LinkProblem
+from estimation.refine.search import FLEXION
 from estimation.refine.splines import MotionSpline
+from estimation.refine.video_terms import VideoTerms
 from estimation.synthetic.synth import synthesise, synthetic_walk
 
 FAST = dict(max_iter=3, max_samples=120)
@@ -184,7 +181,7 @@ def test_search_finds_a_knee_far_off_the_spline(tmp_path: Path) -> None:
         prob = LinkProblem(terms, s, off, off, LINK_NAMES.index("shank_l"), keys, 30.0)
         found = prob.channel_values(prob.search(prob.x0))
     inner = np.setdiff1d(np.arange(17), keys)
-    col = prob.ch_of[prob.link].start + 1
+    col = FLEXION
     true_knee = truth[inner, dof + 1]
     before = np.rad2deg(np.abs(off.qpos(inner)[:, dof + 1] - true_knee)).mean()
     after = np.rad2deg(np.abs(found[inner, col] - true_knee)).mean()
@@ -195,7 +192,7 @@ def test_search_finds_a_knee_far_off_the_spline(tmp_path: Path) -> None:
 def test_self_check_blends_each_link_between_spline_and_refinement(tiny: dict) -> None:
     from bodymodel.dynamics.inverse import LINK_DOFS
     from bodymodel.skeleton import HINGE_NAMES
-    from estimation.refine.optimizer import blend_links
+    from estimation.refine import blend_links
     from estimation.refine.self_check import TRUST_WEIGHTS, unit_channels
 
     res = _run(tiny, method="patent", self_check=True)
@@ -235,7 +232,7 @@ def test_self_check_blends_each_link_between_spline_and_refinement(tiny: dict) -
 
 def test_held_hinges_keep_their_spline(tiny: dict) -> None:
     from bodymodel.skeleton import HINGE_NAMES
-    from estimation.refine.link_problem import held_dof
+    from estimation.refine.link_model import held_dof
 
     held = [i for i in range(len(HINGE_NAMES)) if held_dof(6 + i, 80.0)]
     # the knees' and elbows' sideways tilts, the knees' twists, the hips' abduction and

@@ -6,7 +6,7 @@ import itertools
 
 import numpy as np
 
-from estimation.refine.optimizer import smooth_path
+from estimation.refine.search import smooth_path
 
 
 def _path_cost(costs, states, path, smooth):

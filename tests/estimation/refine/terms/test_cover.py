@@ -12,7 +12,8 @@ from bodymodel.body import get_body
 from bodymodel.camera.pinhole import Camera
 from bodymodel.render import BodyRenderer
 from bodymodel.skeleton import DOF_NAMES, LINK_NAMES
-from estimation.refine.optimizer import EstimateSettings, LinkProblem, VideoTerms
+from estimation.refine import EstimateSettings
+from estimation.refine.link_problem import LinkProblem
 from estimation.refine.splines import MotionSpline
 from estimation.refine.terms.cover import (
     CoverTargets,
@@ -21,6 +22,7 @@ from estimation.refine.terms.cover import (
     nearest_sample_px,
     sample_gap_px,
 )
+from estimation.refine.video_terms import VideoTerms
 from estimation.synthetic.synth import synthetic_walk
 
 

@@ -15,7 +15,7 @@ from bodymodel.kinematics import link_poses
 from bodymodel.skeleton import LINK_NAMES
 from estimation.body_points import BODY_POINTS, BodyPoints
 from estimation.evaluate import evaluate_qpos
-from estimation.refine.optimizer import EstimateSettings, estimate_motion
+from estimation.refine import EstimateSettings, estimate_motion
 from estimation.refine.terms.landmark import (
     LINK_POINTS,
     LandmarkTargets,

@@ -1,52 +1,38 @@
-"""Eq. 13 and eq. 14 terms against direct computations."""
+"""Eq. 14 (both forms), the reference keyframes and the robust loss against hand-made values."""
 
 from __future__ import annotations
 
 import numpy as np
 
-import estimation.refine.terms.costs as costs
-from bodymodel.body import get_body
-from bodymodel.dynamics.inverse import inverse_dynamics
-from estimation.synthetic.synth import synthetic_walk
-
-
-def test_tau_k_is_the_sum_of_squared_joint_torques() -> None:
-    body = get_body()
-    m = synthetic_walk(12)
-    tau = inverse_dynamics(body, m).tau
-    knee_l = 8  # LINK_NAMES index of shank_l, moved by knee_l
-    direct = float((tau[:, 6 + 21 : 6 + 24] ** 2).sum())
-    assert np.isclose(costs.tau_k(body, np.asarray(m.qpos), m.fps, knee_l), direct, rtol=1e-9)
-    root = float((tau[:, :6] ** 2).sum())
-    assert np.isclose(costs.tau_k(body, np.asarray(m.qpos), m.fps, 0), root, rtol=1e-9)
-    assert costs.tau_k(body, np.asarray(m.qpos), m.fps, 0, fixed_base=True) == 0.0
+import estimation.refine.terms.luminance as luminance
+from estimation.refine.terms.luminance import robust_residuals, robust_slope
 
 
 def test_region_form_compares_mean_luminance_between_frames() -> None:
     vals = np.array([[1.0, 3.0, 5.0], [2.0, 2.0, 9.0]])
     vis = np.array([[True, True, False], [True, False, False]])
-    assert np.allclose(costs.region_means(vals, vis), [2.0, 2.0])
-    assert costs.d_k_region(vals, vis) == 0.0
+    assert np.allclose(luminance.region_means(vals, vis), [2.0, 2.0])
+    assert luminance.d_k_region(vals, vis) == 0.0
     vis2 = np.array([[True, True, True], [True, True, True]])
-    assert np.isclose(costs.d_k_region(vals, vis2), (13 / 3 - 3) ** 2)
+    assert np.isclose(luminance.d_k_region(vals, vis2), (13 / 3 - 3) ** 2)
 
 
 def test_pixel_form_counts_points_seen_in_both_frames() -> None:
     vals = np.array([[1.0, 2.0]])
     ref = np.array([[0.5, 0.0]])
-    assert costs.d_k_pixel(vals, np.array([[True, True]]), ref, np.array([[True, False]])) == 0.25
+    assert (
+        luminance.d_k_pixel(vals, np.array([[True, True]]), ref, np.array([[True, False]])) == 0.25
+    )
 
 
 def test_reference_frames_bracket_and_weigh() -> None:
-    a, b, w = costs.reference_frames(11, np.array([0, 4, 10]))
+    a, b, w = luminance.reference_frames(11, np.array([0, 4, 10]))
     assert list(a[[0, 3, 4, 7, 10]]) == [0, 0, 4, 4, 4]
     assert list(b[[0, 3, 4, 7, 10]]) == [4, 4, 10, 10, 10]
     assert np.allclose(w[[0, 2, 4, 7, 10]], [0, 0.5, 0, 0.5, 1.0])
 
 
 def test_robust_residuals_are_squares_near_zero_and_distances_far_out() -> None:
-    from estimation.refine.terms.costs import robust_residuals, robust_slope
-
     c = 0.5
     small = np.array([-1e-3, 2e-3])
     assert np.allclose(robust_residuals(small, c), small, rtol=1e-5)
