@@ -1,6 +1,6 @@
 """Visibility of the links: points on the cylinder surfaces, depth and mask caches.
 
-Render rarely, project often (docs/method.md): depth and link masks of the
+Render rarely, project often (docs/method.md, "Occlusion"): depth and link masks of the
 current estimate are rendered once per level (and again only for frames whose pose has
 moved by more than ``move_px`` pixels since), and every cost evaluation inside the
 optimiser projects points sampled on the link surfaces and z-tests them against the

@@ -12,9 +12,12 @@ import numpy as np
 from bodymodel.errors import InputError
 from bodymodel.skeleton import LINK_NAMES
 from estimation.refine.self_check import TRUST_UNITS, TRUST_WEIGHTS, TRUST_Z
-from estimation.refine.terms.luminance import LUMINANCE_FORMS, REFERENCES
 
 METHODS = ("spline", "luminance", "patent")
+LUMINANCE_FORMS = ("region", "pixel")
+"""Eq. 14's two forms (:mod:`estimation.refine.terms.luminance`)."""
+REFERENCES = ("keyframe", "previous", "both")
+"""What the ``pixel`` form compares a frame with."""
 OPTIMIZERS = ("scipy", "nlopt")
 
 

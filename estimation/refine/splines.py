@@ -1,4 +1,4 @@
-"""Initial estimate by splines (【0012】, eq. 10; docs/method.md).
+"""Initial estimate by splines (【0012】, eq. 10; docs/method.md, "Initial estimate by splines").
 
 Every degree of freedom is a piecewise cubic Bezier curve over the frame number (the
 curve parameter ``t`` is the frame number itself). Between two knots ``t_i < t_{i+1}``

@@ -34,8 +34,6 @@ from bodymodel.skeleton import HINGE_NAMES, LINK_NAMES, QPOS_NAMES
 from bodymodel.video import write_video
 from estimation.refine.occlusion import surface_samples, visible_fractions
 
-os.environ.setdefault("MUJOCO_GL", "egl")
-
 _FACE_LEVELS = (0.95, 0.2, 0.65, 0.4, 0.8, 0.3)
 _FACE_BANDS = (2, 3, 5, 4, 6, 3)
 _TINT = {"l": (0.75, 0.85, 1.0), "r": (1.0, 0.8, 0.7), "c": (0.9, 1.0, 0.85)}

@@ -11,8 +11,11 @@ camera and read from the blurred frames (bilinear). Two forms:
 - ``region`` (the patent's): ``m_f``, the mean brightness of the link's visible samples
   in frame f, and a row ``m_f - m_{f-1}``.
 
-Every row of a sample in frame f is weighted by the link's visible fraction in f, so a
-mostly hidden link leaves its motion to the torques and the prior. The rows pass
+Every row of a sample in frame f is weighted by the link's visible fraction in f, so the
+frames where the link is mostly hidden count less than those where it is seen. (The term
+as a whole is scaled to ``beta`` at the start of the solve, so a link hidden in every
+frame still has ``beta`` against the torques: the weighting moves weight between its
+frames, not to the torques.) The rows pass
 through a pseudo-Huber loss (``luminance_robust`` robust deviations of the start's rows;
 0: plain squares) so that a sample that lands on another surface pulls like a distance,
 not its square. The term is scaled so that it is ``beta`` at the start of the solve.
@@ -27,9 +30,6 @@ import numpy as np
 from estimation.refine.occlusion import sample_pixels
 from estimation.refine.terms.shading import Shading
 from estimation.refine.terms.term import Block, ImageTerm, LinkView
-
-LUMINANCE_FORMS = ("region", "pixel")
-REFERENCES = ("keyframe", "previous", "both")
 
 
 def region_means(values: np.ndarray, visible: np.ndarray) -> np.ndarray:

@@ -1,8 +1,8 @@
 """The sensitivity-weighted prior towards the spline, per degree of freedom.
 
-The prior holds what the image does not see (docs/method.md, "Priors"): a
+The prior holds what the image does not see (docs/method.md, "Terms the patent does not have"): a
 probe measures the luminance term's stiffness ``H_d`` for a uniform shift of each
-channel (``_PROBE``: 1 degree for an angle, 1 cm for a root position); a DOF below 5 %
+channel (``PROBE``: 1 degree for an angle, 1 cm for a root position); a DOF below 5 %
 of the best-seen one of its kind is held with ``prior * H_max``, one above 25 % is free,
 and a small floor keeps the problem well posed. Hinges with a small anatomical range (at
 most ``narrow_range_deg`` wide) are held whatever the image says (those at most
@@ -28,7 +28,8 @@ from bodymodel.ranges import joint_range_deg
 from bodymodel.skeleton import DOF_NAMES
 from estimation.refine.settings import EstimateSettings
 
-_PROBE = {"angle": np.deg2rad(1.0), "position": 0.01}
+PROBE = {"angle": np.deg2rad(1.0), "position": 0.01}
+"""The shift each kind of channel is probed with (rad for an angle, m for a root position)."""
 
 
 class PriorWeights(NamedTuple):
@@ -88,7 +89,7 @@ def prior_weights(
     narrow = (spans <= settings.narrow_range_deg).astype(float)
     stiff = np.zeros(nch)
     for c in range(nch):
-        delta = _PROBE[kinds[c]]
+        delta = PROBE[kinds[c]]
         x = x0.reshape(nr, nch).copy()
         x[:, c] += delta
         d = luminance(x.ravel()) - lum0
@@ -107,7 +108,7 @@ def prior_weights(
             # tilt, +-15 degrees) are held too: fitted freely they drift to mimic
             # the large hinges of the same joint
             gate = np.maximum(gate, narrow[cols])
-        floor = 1e-3 * settings.beta / _PROBE[kind] ** 2 / 25.0
+        floor = 1e-3 * settings.beta / PROBE[kind] ** 2 / 25.0
         w[cols] = settings.prior * h_max * gate + floor
     w, stiff, narrow, kinds = w[mv], stiff[mv], narrow[mv], [kinds[c] for c in mv]
     nch = len(mv)

@@ -1,7 +1,7 @@
 """The scene's shading of the body, fitted at the keyframes, so that luminance compares albedo.
 
 The luminance term compares a surface sample's brightness in each frame with its
-brightness at the keyframes (brightness constancy, docs/method.md). A link that turns
+brightness at the keyframes (brightness constancy, docs/method.md, "The luminance term"). A link that turns
 under a light breaks that: its brightness changes although it is the same surface. On
 the run's swinging upper arms that change is as large as a 40-degree error of the arm's
 flexion makes (``python -m benchmarks.research.objective_profile``), so the luminance

@@ -2,14 +2,11 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
-
-os.environ.setdefault("MUJOCO_GL", "egl")
 
 from bodymodel.body import get_body
 from bodymodel.camera.pinhole import Camera

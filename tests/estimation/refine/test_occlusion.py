@@ -2,13 +2,10 @@
 
 from __future__ import annotations
 
-import os
 from types import SimpleNamespace
 
 import mujoco
 import numpy as np
-
-os.environ.setdefault("MUJOCO_GL", "egl")
 
 from bodymodel.body import get_body
 from bodymodel.camera.pinhole import Camera

@@ -3,14 +3,11 @@
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 
 import mujoco
 import numpy as np
 import pytest
-
-os.environ.setdefault("MUJOCO_GL", "egl")
 
 from bodymodel.camera.pinhole import Camera
 from bodymodel.formats.motion_files import load_motion_npz

@@ -2,11 +2,7 @@
 
 from __future__ import annotations
 
-import os
-
 import numpy as np
-
-os.environ.setdefault("MUJOCO_GL", "egl")
 
 from bodymodel.body import get_body
 from bodymodel.camera.pinhole import Camera

@@ -7,7 +7,7 @@ import numpy as np
 from bodymodel.dynamics.inverse import LINK_DOFS
 from bodymodel.skeleton import LINK_NAMES
 from estimation.refine.settings import EstimateSettings
-from estimation.refine.terms.prior import _PROBE, prior_weights
+from estimation.refine.terms.prior import PROBE, prior_weights
 
 LINK = LINK_NAMES.index("thigh_l")  # hip_l x, y, z: ranges 75, 155, 90 deg, none narrow
 CH = np.arange(LINK_DOFS[LINK].start, LINK_DOFS[LINK].stop)
@@ -36,7 +36,7 @@ def test_only_what_the_image_barely_sees_is_held() -> None:
     stiff = np.array([1.0, 100.0, 3.0])  # 1 % and 3 % of the best-seen: held; it: free
     w = _weights(stiff)
     h_max = 100.0 * NR  # the probe's squared change per squared probe
-    floor = 1e-3 * s.beta / _PROBE["angle"] ** 2 / 25.0
+    floor = 1e-3 * s.beta / PROBE["angle"] ** 2 / 25.0
     assert np.allclose(w, [s.prior * h_max + floor, floor, s.prior * h_max + floor])
     # between 5 % and 25 % of the best-seen the weight falls linearly: 15 % is half
     w = _weights(np.array([15.0, 100.0, 30.0]))
@@ -53,5 +53,5 @@ def test_a_held_channel_still_sets_the_reference() -> None:
     assert np.allclose(kept, full[[0, 2]])
     # had the reference been the moving channels' own best (z, 3), x would sit at 33 %
     # of it, above the 25 % where the prior lets go: at the floor, free
-    floor = 1e-3 * EstimateSettings().beta / _PROBE["angle"] ** 2 / 25.0
+    floor = 1e-3 * EstimateSettings().beta / PROBE["angle"] ** 2 / 25.0
     assert kept[0] > 1000 * floor
