@@ -14,16 +14,8 @@ from bodymodel.kinematics import JOINT_CENTRE_NAMES, end_points, joint_centres
 from bodymodel.motion import Motion
 from bodymodel.ranges import joint_range_deg
 from bodymodel.skeleton import HINGE_NAMES
-from estimation.synthetic.procedural import (
-    PROCEDURAL,
-    cartwheel,
-    cruise,
-    jump,
-    keyed,
-    lowest_points,
-    procedural,
-    spin,
-)
+from estimation.synthetic.keyed import cruise, keyed, lowest_points
+from estimation.synthetic.procedural import PROCEDURAL, cartwheel, jump, procedural, spin
 
 FRAMES = {"spin": 120, "cartwheel": 90, "punch": 65, "kick": 70, "jump": 100}
 
