@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from bodymodel.errors import InputError
-from estimation.realvideo.blazepose import (
+from estimation.realvideo.blazepose_graph import (
     Roi,
     one_euro,
     refine_from_heatmap,
