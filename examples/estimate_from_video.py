@@ -22,7 +22,7 @@ from bodymodel.formats.retarget import import_motion
 from bodymodel.poses import load_poses
 from bodymodel.video import VideoReader
 from estimation.evaluate import evaluate_qpos
-from estimation.refine.optimizer import EstimateSettings, estimate_motion
+from estimation.refine import EstimateSettings, estimate_motion
 from estimation.synthetic.synth import synthesise
 
 data = Path(__file__).resolve().parent.parent / "tests" / "data" / "motions"

@@ -10,7 +10,7 @@ from hitogata.cli import add_command
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    from estimation.refine.optimizer import OPTIMIZERS, EstimateSettings
+    from estimation.refine import OPTIMIZERS, EstimateSettings
 
     d = EstimateSettings()
     p = add_command(
@@ -113,7 +113,7 @@ def run(args: argparse.Namespace) -> int:
     from bodymodel.poses import load_poses, pose_file_height
     from estimation.acquisition.frames import read_frames
     from estimation.acquisition.keyframes import local_frames
-    from estimation.refine.optimizer import EstimateSettings, estimate_motion
+    from estimation.refine import EstimateSettings, estimate_motion
     from hitogata.cli_util import refuse_overwrite
 
     out = check_output_path(args.out, (".npz",))
