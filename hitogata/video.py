@@ -1,10 +1,10 @@
-"""Video output: MP4 (H.264), GIF or a folder of PNGs, and the render-to-video loop.
+"""The render-to-video loop of ``hitogata render``: a motion to MP4, GIF or PNG frames.
 
 Encoding overlaps rendering: the caller's thread renders each frame into one of a few
 reused buffers, a writer thread hands full buffers to the encoder (for MP4 an ffmpeg
-process, fed through a pipe) and returns them, through two bounded queues. Every output
-is written under a temporary name and renamed at the end, so an interrupted run leaves
-nothing under the requested name.
+process, fed through a pipe) and returns them, through two bounded queues. The writers
+(:mod:`bodymodel.video`) write under a temporary name and rename at the end, so an
+interrupted run leaves nothing under the requested name.
 """
 
 from __future__ import annotations
@@ -12,12 +12,10 @@ from __future__ import annotations
 import contextlib
 import os
 import queue
-import shutil
 import sys
-import tempfile
 import threading
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -26,37 +24,17 @@ from tqdm import tqdm
 
 from bodymodel.camera.pinhole import Camera
 from bodymodel.errors import InputError
-from bodymodel.fileio import check_output_path, publish
+from bodymodel.fileio import check_output_path
 from bodymodel.motion import Motion
-
-VIDEO_SUFFIXES = (".mp4", ".gif")
-PNG_PATTERN = "frame_{:05d}.png"
-
-
-def output_kind(path: str | os.PathLike) -> str:
-    """``"mp4"``, ``"gif"`` or ``"png"`` (a folder: a path ending in ``/`` or an existing folder).
-
-    Raises:
-        InputError: for another extension.
-    """
-    s = str(path)
-    p = Path(s)
-    if s.endswith(("/", os.sep)) or p.is_dir():
-        return "png"
-    ext = p.suffix.lower()
-    if ext in VIDEO_SUFFIXES:
-        return ext[1:]
-    raise InputError(
-        f"unknown output extension {ext or '(none)'!r} for {p}; use .mp4, .gif or a folder "
-        "ending in / (PNG frames)"
-    )
+from bodymodel.video import FrameWriter, VideoReader, open_writer, output_kind
 
 
 def check_video_output(path: str | os.PathLike, size: tuple[int, int], force: bool) -> str:
     """Check an output can be written before any rendering starts; returns its kind.
 
     Args:
-        path: ``.mp4``, ``.gif`` or a folder for PNG frames.
+        path: ``.mp4``, ``.gif`` or a folder for PNG frames (see
+            :func:`~bodymodel.video.output_kind`).
         size: ``(width, height)`` in pixels.
         force: whether an existing output may be replaced.
 
@@ -84,149 +62,6 @@ def check_video_output(path: str | os.PathLike, size: tuple[int, int], force: bo
             f"H.264 MP4 (yuv420p) needs an even width and height, got {size[0]}x{size[1]}"
         )
     return kind
-
-
-class FrameWriter:
-    """Writes (H, W, 3) uint8 RGB frames to one output; ``close`` completes it."""
-
-    def write(self, frame: np.ndarray) -> None:
-        raise NotImplementedError
-
-    def close(self) -> None:
-        raise NotImplementedError
-
-    def abort(self) -> None:
-        """Stop without completing the output (the temporary output is removed)."""
-        self.close()
-
-
-class Mp4Writer(FrameWriter):
-    """H.264 MP4, yuv420p, through imageio-ffmpeg (ffmpeg runs in its own process).
-
-    Args:
-        path: the final ``.mp4`` path (written as a temporary file beside it).
-        size: ``(width, height)``, both even.
-        fps: frame rate (frames/s).
-        quality: imageio-ffmpeg quality 1-10 (10 best); 6 is x264 CRF 20, visually clean
-            at half the size of 7 (CRF 15).
-        preset: x264 preset (speed against size).
-    """
-
-    def __init__(self, path: Path, size: tuple[int, int], fps: float, quality: float = 6.0,
-                 preset: str = "veryfast") -> None:  # fmt: skip
-        import imageio_ffmpeg
-
-        self.path = Path(path)
-        fd, tmp = tempfile.mkstemp(
-            prefix=f".{self.path.name}.", suffix=".mp4", dir=self.path.parent
-        )
-        os.close(fd)
-        self._tmp = Path(tmp)
-        self._gen = imageio_ffmpeg.write_frames(
-            str(self._tmp),
-            size,
-            fps=fps,
-            codec="libx264",
-            pix_fmt_out="yuv420p",
-            quality=quality,
-            macro_block_size=2,
-            ffmpeg_log_level="error",
-            output_params=["-preset", preset, "-movflags", "+faststart"],
-        )
-        self._gen.send(None)
-
-    def write(self, frame: np.ndarray) -> None:
-        self._gen.send(frame)
-
-    def close(self) -> None:
-        try:
-            self._gen.close()
-            publish(self._tmp, self.path)
-        finally:
-            self._tmp.unlink(missing_ok=True)
-
-    def abort(self) -> None:
-        try:
-            self._gen.close()
-        finally:
-            self._tmp.unlink(missing_ok=True)
-
-
-class GifWriter(FrameWriter):
-    """Animated GIF (Pillow through imageio), looping; frames are kept until ``close``."""
-
-    def __init__(self, path: Path, fps: float) -> None:
-        self.path = Path(path)
-        self.fps = fps
-        self._frames: list[np.ndarray] = []
-
-    def write(self, frame: np.ndarray) -> None:
-        self._frames.append(np.array(frame, copy=True))
-
-    def close(self) -> None:
-        import imageio.v3 as iio
-
-        from bodymodel.fileio import atomic_path
-
-        with atomic_path(self.path) as tmp:
-            # GIF delays are whole centiseconds; Pillow rounds the duration in ms
-            iio.imwrite(tmp, np.stack(self._frames), extension=".gif",
-                        duration=1000.0 / self.fps, loop=0)  # fmt: skip
-        self._frames = []
-
-    def abort(self) -> None:
-        self._frames = []
-
-
-class PngDirWriter(FrameWriter):
-    """One PNG per frame, ``frame_00000.png`` ..., in a folder (created if missing)."""
-
-    def __init__(self, folder: Path) -> None:
-        self.folder = Path(folder)
-        parent = self.folder.resolve().parent
-        self._tmp = Path(tempfile.mkdtemp(prefix=f".{self.folder.name}.", dir=parent))
-        self._n = 0
-
-    def write(self, frame: np.ndarray) -> None:
-        import cv2
-
-        name = str(self._tmp / PNG_PATTERN.format(self._n))
-        # fast zlib level: PNG frames are intermediate files, and speed is what matters
-        if not cv2.imwrite(name, frame[..., ::-1], [cv2.IMWRITE_PNG_COMPRESSION, 1]):
-            raise OSError(f"could not write {name}")
-        self._n += 1
-
-    def close(self) -> None:
-        try:
-            if not self.folder.exists():
-                os.replace(self._tmp, self.folder)
-                return
-            for old in self.folder.glob("frame_*.png"):
-                old.unlink()
-            for f in sorted(self._tmp.iterdir()):
-                os.replace(f, self.folder / f.name)
-        finally:
-            shutil.rmtree(self._tmp, ignore_errors=True)
-
-    def abort(self) -> None:
-        shutil.rmtree(self._tmp, ignore_errors=True)
-
-
-MP4_PRESETS = {False: "veryfast", True: "ultrafast"}
-"""x264 preset by ``fast``: a fast (preview) render also encodes fast, at about three
-times the file size, so that encoding keeps up with the renderer on two cores."""
-
-
-def open_writer(
-    path: str | os.PathLike, size: tuple[int, int], fps: float, fast: bool = False
-) -> FrameWriter:
-    """A writer for ``path`` by its kind (see :func:`output_kind`)."""
-    kind = output_kind(path)
-    if kind == "mp4":
-        return Mp4Writer(Path(path), size, fps, preset=MP4_PRESETS[fast])
-    if kind == "gif":
-        return GifWriter(Path(path), fps)
-    return PngDirWriter(Path(path))
 
 
 @dataclass(frozen=True)
@@ -329,60 +164,6 @@ def render_to_writer(
     return VideoStats(n_frames, time.perf_counter() - t0, render_s)
 
 
-@contextlib.contextmanager
-def video_frames(path: str | os.PathLike) -> Iterator[tuple[Iterator[np.ndarray], dict]]:
-    """Frames of a video file, read by an ffmpeg process.
-
-    Yields:
-        ``(frames, meta)``: an iterator of (H, W, 3) uint8 RGB frames and ffmpeg's
-        metadata (``size`` as (W, H), ``fps``, ``duration``).
-
-    Raises:
-        InputError: when the file is missing or ffmpeg cannot read it.
-    """
-    import imageio_ffmpeg
-
-    from bodymodel.fileio import require_file
-
-    p = require_file(path)
-    gen = imageio_ffmpeg.read_frames(str(p))
-    try:
-        try:
-            meta = gen.__next__()
-        except (OSError, RuntimeError, StopIteration) as exc:
-            raise InputError(
-                f"cannot read video {p}: {str(exc).splitlines()[0] if str(exc) else exc}"
-            ) from None
-        w, h = meta["size"]
-
-        def frames() -> Iterator[np.ndarray]:
-            for raw in gen:
-                yield np.frombuffer(raw, dtype=np.uint8).reshape(h, w, 3)
-
-        yield frames(), meta
-    finally:
-        gen.close()
-
-
-def count_video_frames(path: str | os.PathLike) -> int:
-    """Number of frames in a video (ffmpeg decodes it once).
-
-    Raises:
-        InputError: when ffmpeg cannot read it.
-    """
-    import imageio_ffmpeg
-
-    from bodymodel.fileio import require_file
-
-    p = require_file(path)
-    try:
-        return int(imageio_ffmpeg.count_frames_and_secs(str(p))[0])
-    except (OSError, RuntimeError, ValueError) as exc:
-        raise InputError(
-            f"cannot read video {p}: {str(exc).splitlines()[0] if str(exc) else exc}"
-        ) from None
-
-
 def render_motion(
     motion: Motion,
     path: str | os.PathLike,
@@ -399,7 +180,7 @@ def render_motion(
 
     Args:
         motion: the motion; one output frame per motion frame, at its fps.
-        path: the output (see :func:`output_kind`).
+        path: the output (see :func:`~bodymodel.video.output_kind`).
         camera: the camera (at frame 0 when ``follow``).
         follow: move the camera with the pelvis's horizontal path.
         overlay: a video seen from ``camera`` to draw the body over (alpha blended where
@@ -426,18 +207,17 @@ def render_motion(
     qpos = motion.qpos
     with contextlib.ExitStack() as stack:
         renderer = stack.enter_context(BodyRenderer(body, camera, fast=fast))
-        frames: Iterator[np.ndarray] | None = None
+        frames: VideoReader | None = None
         if overlay is not None:
-            n_video = count_video_frames(overlay)
-            if n_video < motion.n_frames:
+            frames = stack.enter_context(VideoReader(overlay, rgb=True, window=1))
+            if frames.n_frames < motion.n_frames:
                 raise InputError(
-                    f"overlay video {overlay} has {n_video} frames, fewer than the motion's "
-                    f"{motion.n_frames}"
+                    f"overlay video {overlay} has {frames.n_frames} frames, fewer than the "
+                    f"motion's {motion.n_frames}"
                 )
-            frames, meta = stack.enter_context(video_frames(overlay))
-            if tuple(meta["size"]) != size:
+            if frames.size != size:
                 raise InputError(
-                    f"overlay video {overlay} is {meta['size'][0]}x{meta['size'][1]}, the camera "
+                    f"overlay video {overlay} is {frames.size[0]}x{frames.size[1]}, the camera "
                     f"{size[0]}x{size[1]}: give the camera of that video"
                 )
         a = np.float32(alpha)
@@ -448,7 +228,7 @@ def render_motion(
             if frames is None:
                 renderer.rgb(qpos[i], out=out)
                 return
-            background = next(frames)
+            background = frames.frame(i)
             body_rgb = renderer.rgb(qpos[i])
             on = renderer.link_mask(qpos[i]) >= 0
             np.copyto(out, background)

@@ -1,4 +1,4 @@
-"""Lazy video reading: counts, rate, size, luminance weights, scale, range, window."""
+"""Lazy video reading: counts, rate, size, luminance weights, RGB, scale, range, window."""
 
 from __future__ import annotations
 
@@ -45,7 +45,7 @@ def test_random_access_matches_sequential(video: Path) -> None:
     with VideoReader(video, window=2) as v:
         assert np.allclose(v.frame(9), seq[9])
         assert np.allclose(v.frame(2), seq[2])  # backwards: reopens and seeks
-        assert len(v._cache) <= 2  # memory is bounded by the window
+        assert v.n_cached <= 2  # memory is bounded by the window
 
 
 def test_scale_and_range(video: Path) -> None:
@@ -65,3 +65,13 @@ def test_unreadable_video_is_an_input_error(tmp_path: Path) -> None:
         VideoReader(bad)
     with pytest.raises(InputError, match="not found"):
         VideoReader(tmp_path / "missing.mp4")
+
+
+def test_rgb_frames(video: Path) -> None:
+    with VideoReader(video) as grey, VideoReader(video, rgb=True) as rgb:
+        f = rgb.frame(4)
+        assert f.shape == (48, 64, 3) and f.dtype == np.uint8 and not f.flags.writeable
+        np.testing.assert_array_equal(luminance(f), grey.frame(4))  # the same decoded frame
+        assert rgb.read(0, 3).shape == (3, 48, 64, 3)
+    with VideoReader(video, rgb=True, scale=0.5) as half:
+        assert half.frame(0).shape == (24, 32, 3)

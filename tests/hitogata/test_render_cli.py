@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+from dataclasses import replace
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
@@ -20,8 +21,9 @@ from bodymodel.formats.motion_files import save_motion
 from bodymodel.motion import Motion
 from bodymodel.render import BodyRenderer
 from bodymodel.skeleton import HINGE_NAMES
+from bodymodel.video import PREVIEW, FrameWriter, H264Writer
 from hitogata.cli import main
-from hitogata.video import FrameWriter, Mp4Writer, render_to_writer
+from hitogata.video import render_to_writer
 
 BODY = get_body()
 N_FRAMES = 12
@@ -112,7 +114,7 @@ def test_overlay_blends_body_over_video(files) -> None:
     base = np.stack(np.broadcast_arrays(u[None, :], np.full((cam.height, 1), 200.0),
                                         np.full((cam.height, cam.width), 40.0)), -1)  # fmt: skip
     base = base.astype(np.uint8)
-    w = Mp4Writer(d / "bg.mp4", cam.size, FPS, quality=10)
+    w = H264Writer(d / "bg.mp4", cam.size, FPS, replace(PREVIEW, quality=10.0))
     for _ in range(N_FRAMES + 2):
         w.write(base)
     w.close()
@@ -169,7 +171,7 @@ def test_bad_input(files, tmp_path, capsys) -> None:
     _one_line_error(capsys, ["render", m, "--out", str(tmp_path / "v.mp4"), "--width", "161",
                              "--height", "120"], "even width and height")  # fmt: skip
     # an overlay shorter than the motion
-    w = Mp4Writer(tmp_path / "short.mp4", cam.size, FPS)
+    w = H264Writer(tmp_path / "short.mp4", cam.size, FPS)
     for _ in range(N_FRAMES - 4):
         w.write(np.zeros((cam.height, cam.width, 3), np.uint8))
     w.close()

@@ -1,11 +1,12 @@
-"""Image acquisition (part 10 of Fig. 1): a lazy reader of any video imageio-ffmpeg reads.
+"""Video files in: a lazy, windowed reader of any video ffmpeg decodes.
 
-Frames come out as luminance: float32 in [0, 1], ``Y = 0.299 R + 0.587 G + 0.114 B``
+Frames come out as luminance, float32 in [0, 1], ``Y = 0.299 R + 0.587 G + 0.114 B``
 (ITU-R BT.601 weights, the default: what MPEG-4 and most SD/HD encoders assume for
 their YUV) or BT.709 (``0.2126, 0.7152, 0.0722``), applied to the gamma-encoded 8-bit
-RGB that ffmpeg decodes. Nothing is loaded up front: frames are decoded on demand and at
-most ``window`` of them are kept, so a 10-minute 1080p video costs the memory of the
-window, not of the video.
+RGB that ffmpeg decodes; or, with ``rgb=True``, as that (H, W, 3) uint8 RGB itself.
+Nothing is loaded up front: frames are decoded on demand and at most ``window`` of them
+are kept, so a 10-minute 1080p video costs the memory of the window, not of the video.
+This is the patent's image acquisition (part 10 of Fig. 1, docs/method.md).
 """
 
 from __future__ import annotations
@@ -50,6 +51,8 @@ class VideoReader:
             distortion, every frame is undistorted through it (``cv2.remap``, bilinear)
             before scaling, so that the frames fit its pinhole
             (:mod:`bodymodel.camera.calibration`).
+        rgb: return (H, W, 3) uint8 RGB frames instead of luminance (undistorted and
+            scaled the same way).
 
     Attributes:
         n_frames: frames in the exposed range.
@@ -71,6 +74,7 @@ class VideoReader:
         weights: str = "bt601",
         window: int = 64,
         camera: Camera | None = None,
+        rgb: bool = False,
     ) -> None:
         self.path = Path(require_file(path))
         if weights not in LUMA_WEIGHTS:
@@ -78,6 +82,7 @@ class VideoReader:
         if not (0.0 < scale <= 1.0):
             raise InputError(f"scale must be in (0, 1], got {scale}")
         self.weights = weights
+        self.rgb = bool(rgb)
         self.scale = float(scale)
         self.window = max(int(window), 1)
         try:
@@ -140,6 +145,9 @@ class VideoReader:
                 return self._convert(rgb)
 
     def _convert(self, rgb: np.ndarray) -> np.ndarray:
+        """One frame as returned: ``rgb`` is the decoded (H, W, 3) uint8 source frame."""
+        if self.rgb:
+            return self._convert_rgb(rgb)
         y = luminance(rgb, self.weights)
         if self._maps is not None:
             y = cv2.remap(y, *self._maps, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
@@ -147,8 +155,21 @@ class VideoReader:
             y = cv2.resize(y, self.size, interpolation=cv2.INTER_AREA)
         return y
 
+    def _convert_rgb(self, rgb: np.ndarray) -> np.ndarray:
+        if self._maps is not None:
+            rgb = cv2.remap(rgb, *self._maps, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+        if self.size != self.source_size:
+            rgb = cv2.resize(rgb, self.size, interpolation=cv2.INTER_AREA)
+        return np.array(rgb)
+
+    @property
+    def n_cached(self) -> int:
+        """Decoded frames held in memory now (at most ``window``)."""
+        return len(self._cache)
+
     def frame(self, i: int) -> np.ndarray:
-        """(H, W) float32 luminance in [0, 1] of frame ``i`` of the range (0-based)."""
+        """Frame ``i`` of the range (0-based), read-only: (H, W) float32 luminance in
+        [0, 1], or (H, W, 3) uint8 RGB with ``rgb=True``."""
         if not 0 <= i < self.n_frames:
             raise InputError(f"frame {i} is outside the video's {self.n_frames} frames")
         src = self.start + i
@@ -167,7 +188,8 @@ class VideoReader:
             yield self.frame(i)
 
     def read(self, start: int = 0, stop: int | None = None) -> np.ndarray:
-        """(F, H, W) float32 luminance of frames ``start..stop-1`` of the range.
+        """Frames ``start..stop-1`` of the range stacked: (F, H, W) float32 luminance, or
+        (F, H, W, 3) uint8 RGB with ``rgb=True``.
 
         The caller asks for what it means to hold: at 320x240 a frame is 0.3 MB.
         """
@@ -187,23 +209,3 @@ class VideoReader:
         self.close()
 
 
-def write_video(
-    path: str | os.PathLike, frames: Iterator[np.ndarray] | list[np.ndarray], fps: float
-) -> None:
-    """Write (H, W, 3) uint8 RGB frames as an H.264 video (near-lossless, yuv444p)."""
-    from bodymodel.fileio import atomic_path
-
-    with atomic_path(path) as tmp:
-        writer = None
-        for rgb in frames:
-            if writer is None:
-                h, w = rgb.shape[:2]
-                writer = imageio_ffmpeg.write_frames(
-                    str(tmp), (w, h), fps=fps, codec="libx264", pix_fmt_out="yuv444p",
-                    output_params=["-crf", "12", "-preset", "fast"], macro_block_size=1,
-                    ffmpeg_log_level="error",
-                )  # fmt: skip
-                writer.send(None)
-            writer.send(np.ascontiguousarray(rgb))
-        if writer is not None:
-            writer.close()
