@@ -175,70 +175,80 @@ def fit_pose(body: Body, camera: Camera, landmarks: np.ndarray, confidence: np.n
             confident enough.
     """
     s = settings or FitSettings()
-    targets, conf = landmark_targets(landmarks, confidence)
-    used = conf >= s.min_confidence
-    trunk = np.array([n in _TRUNK for n in POINT_NAMES])
-    if used.sum() < 6 or not used[trunk].all():
-        raise InputError(f"too few confident landmarks to fit a pose ({int(used.sum())} of "
-                         f"{len(used)} body points, the shoulders and hips needed)")  # fmt: skip
-    spread = np.ptp(targets[used], axis=0).max()
-    scale = 1.0 / (s.sigma_px * max(spread, 10.0))
-    wts = np.sqrt(conf) * used
-    dirs, dir_w, wt = None, None, None
-    if world is not None:
-        wt, wc = landmark_targets(world, confidence)
-        dirs, dir_w = bone_directions(world, wc)
-        dir_w = s.direction_weight * dir_w
-    points = BodyPoints(body)
-    lo_h, hi_h = _hinge_bounds()
-    pair = np.array([[POINT_NAMES.index(a), POINT_NAMES.index(b)] for a, b in BONES])
-    trunk_bone = np.isin(pair, np.flatnonzero(trunk)).all(1)
+    fit = _PoseFit(body, camera, landmarks, confidence, world, s)
+    if start is not None:
+        starts = [np.asarray(start, dtype=np.float64)]
+    else:
+        flips = (False,) if world is not None else (False, True)
+        starts = [fit.solve(_start_root(camera, body, fit.targets, fit.world_targets, f), True)[0]
+                  for f in flips]  # fmt: skip
+    best = min((fit.solve(q, False) for q in starts), key=lambda r: r[1])
+    return best[0], best[1], fit.used
 
-    def residuals(x: np.ndarray, base: np.ndarray, root_only: bool) -> np.ndarray:
+
+class _PoseFit:
+    """One frame's fit: its residuals over ``x`` (root position, a rotation vector of the
+    root relative to a base pose, then the 30 hinges unless only the root is fitted)."""
+
+    def __init__(self, body: Body, camera: Camera, landmarks: np.ndarray,
+                 confidence: np.ndarray, world: np.ndarray | None, s: FitSettings) -> None:  # fmt: skip
+        self.camera, self.s = camera, s
+        self.targets, conf = landmark_targets(landmarks, confidence)
+        self.used = used = conf >= s.min_confidence
+        self.trunk = trunk = np.array([n in _TRUNK for n in POINT_NAMES])
+        if used.sum() < 6 or not used[trunk].all():
+            raise InputError(f"too few confident landmarks to fit a pose ({int(used.sum())} of "
+                             f"{len(used)} body points, the shoulders and hips needed)")  # fmt: skip
+        spread = np.ptp(self.targets[used], axis=0).max()
+        self.scale = 1.0 / (s.sigma_px * max(spread, 10.0))
+        self.wts = np.sqrt(conf) * used
+        self.dirs, self.dir_w, self.world_targets = None, None, None
+        if world is not None:
+            self.world_targets, wc = landmark_targets(world, confidence)
+            self.dirs, dir_w = bone_directions(world, wc)
+            self.dir_w = s.direction_weight * dir_w
+        self.points = BodyPoints(body)
+        self.lo_h, self.hi_h = _hinge_bounds()
+        self.pair = np.array([[POINT_NAMES.index(a), POINT_NAMES.index(b)] for a, b in BONES])
+        self.trunk_bone = np.isin(self.pair, np.flatnonzero(trunk)).all(1)
+
+    @staticmethod
+    def pose(x: np.ndarray, base: np.ndarray, root_only: bool) -> np.ndarray:
+        """(37,) the pose of parameters ``x`` about ``base``."""
         q = base.copy()
         q[0:3] = x[0:3]
         q[3:7] = (Rotation.from_quat(base[3:7], scalar_first=True)
                   * Rotation.from_rotvec(x[3:6])).as_quat(scalar_first=True)  # fmt: skip
         if not root_only:
             q[7:] = x[6:]
-        p = points(q)
-        uv, depth = camera.project(p)
-        r = np.nan_to_num(uv - targets, nan=0.0) * (wts * scale)[:, None]
+        return q
+
+    def residuals(self, x: np.ndarray, base: np.ndarray, root_only: bool) -> np.ndarray:
+        p = self.points(self.pose(x, base, root_only))
+        uv, depth = self.camera.project(p)
+        r = np.nan_to_num(uv - self.targets, nan=0.0) * (self.wts * self.scale)[:, None]
         if root_only:
-            r = r * trunk[:, None]
+            r = r * self.trunk[:, None]
         out = [r.ravel(), 10.0 * np.maximum(0.0, 0.2 - depth)]  # in front of the camera
-        if dirs is not None:
-            v = (p[pair[:, 1]] - p[pair[:, 0]]) @ camera.rotation  # world to camera axes
+        if self.dirs is not None:
+            v = (p[self.pair[:, 1]] - p[self.pair[:, 0]]) @ self.camera.rotation  # to camera axes
             v /= np.maximum(np.linalg.norm(v, axis=1, keepdims=True), 1e-9)
-            use = dir_w * trunk_bone if root_only else dir_w
-            out.append(((v - dirs) * use[:, None]).ravel())
+            use = self.dir_w * self.trunk_bone if root_only else self.dir_w
+            out.append(((v - self.dirs) * use[:, None]).ravel())
         if not root_only:
-            out.append(s.rest_weight * x[6:])
+            out.append(self.s.rest_weight * x[6:])
         return np.concatenate(out)
 
-    def solve(base: np.ndarray, root_only: bool) -> tuple[np.ndarray, float]:
+    def solve(self, base: np.ndarray, root_only: bool) -> tuple[np.ndarray, float]:
+        """The fitted pose from ``base`` (the root alone, or everything) and its cost."""
         x0 = np.concatenate([base[0:3], np.zeros(3)] + ([] if root_only else [base[7:]]))
-        lo = np.concatenate([np.full(6, -np.inf)] + ([] if root_only else [lo_h]))
-        hi = np.concatenate([np.full(6, np.inf)] + ([] if root_only else [hi_h]))
+        lo = np.concatenate([np.full(6, -np.inf)] + ([] if root_only else [self.lo_h]))
+        hi = np.concatenate([np.full(6, np.inf)] + ([] if root_only else [self.hi_h]))
         x0 = np.clip(x0, lo + 1e-9, hi - 1e-9)
-        sol = least_squares(residuals, x0, bounds=(lo, hi), args=(base, root_only),
-                            loss="soft_l1", f_scale=s.robust_scale, x_scale="jac",
-                            max_nfev=s.max_nfev)  # fmt: skip
-        q = base.copy()
-        q[0:3] = sol.x[0:3]
-        q[3:7] = (Rotation.from_quat(base[3:7], scalar_first=True)
-                  * Rotation.from_rotvec(sol.x[3:6])).as_quat(scalar_first=True)  # fmt: skip
-        if not root_only:
-            q[7:] = sol.x[6:]
-        return q, float(sol.cost)
-
-    if start is not None:
-        starts = [np.asarray(start, dtype=np.float64)]
-    else:
-        flips = (False,) if world is not None else (False, True)
-        starts = [solve(_start_root(camera, body, targets, wt, f), True)[0] for f in flips]
-    best = min((solve(q, False) for q in starts), key=lambda r: r[1])
-    return best[0], best[1], used
+        sol = least_squares(self.residuals, x0, bounds=(lo, hi), args=(base, root_only),
+                            loss="soft_l1", f_scale=self.s.robust_scale, x_scale="jac",
+                            max_nfev=self.s.max_nfev)  # fmt: skip
+        return self.pose(sol.x, base, root_only), float(sol.cost)
 
 
 def fit_keyframes(body: Body, camera: Camera, landmarks: np.ndarray, confidence: np.ndarray,
