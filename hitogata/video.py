@@ -195,7 +195,7 @@ def render_motion(
             an overlay that is unreadable, of another size or too short.
     """
     from bodymodel.body import get_body
-    from bodymodel.camera.pinhole import follow_cameras
+    from bodymodel.camera.framing import follow_cameras
     from bodymodel.render import BodyRenderer
 
     size = camera.size

@@ -537,48 +537,15 @@ def check_fits(camera: Camera, limit: mujoco.MjModel | tuple[int, int]) -> None:
         )
 
 
-def follow_cameras(camera: Camera, root_pos: Any) -> list[Camera]:
-    """Cameras that follow the pelvis: moved with its horizontal path from frame 0.
-
-    Args:
-        camera: the camera at frame 0.
-        root_pos: (T, 3) root positions (m); only x and y are followed, so the camera
-            does not bob with the body.
-
-    Returns:
-        T cameras, the same orientation, centre displaced by ``root_xy(t) - root_xy(0)``.
-    """
-    r = np.asarray(root_pos, dtype=np.float64).reshape(-1, 3)
-    offsets = np.zeros_like(r)
-    offsets[:, :2] = r[:, :2] - r[0, :2]
-    return [camera.translated(o) for o in offsets]
+_MOVED_TO_FRAMING = ("default_camera", "default_orbit", "follow_cameras")
 
 
-def default_orbit(root_pos: Any, fovy_deg: float = 45.0) -> dict[str, Any]:
-    """Orbit parameters of a three-quarter front-left view that frames a root path.
+def __getattr__(name: str) -> Any:
+    """Transitional: the framing helpers moved to :mod:`bodymodel.camera.framing`, and
+    estimation/synthetic/synth.py and benchmarks/render.py still import ``default_camera``
+    from here; drop this once they import it from there."""
+    if name in _MOVED_TO_FRAMING:
+        import importlib
 
-    Args:
-        root_pos: (T, 3) root positions (m).
-        fovy_deg: vertical field of view (deg).
-
-    Returns:
-        ``azimuth`` (deg), ``elevation`` (deg), ``distance`` (m) and ``lookat`` ((3,), m)
-        for :meth:`Camera.orbit`.
-    """
-    r = np.asarray(root_pos, dtype=np.float64).reshape(-1, 3)
-    lo, hi = r[:, :2].min(0), r[:, :2].max(0)
-    lookat = np.array([(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, 0.85])
-    # a 2.2 m tall box around the body plus its path must fit the vertical field of view
-    need = max(2.2, float(np.linalg.norm(hi - lo)) + 1.0)
-    distance = 0.5 * need / math.tan(math.radians(fovy_deg) / 2) + 0.5
-    return {"azimuth": 35.0, "elevation": 12.0, "distance": distance, "lookat": lookat}
-
-
-def default_camera(
-    root_pos: Any, width: int = 640, height: int = 480, fovy_deg: float = 45.0
-) -> Camera:
-    """The camera of :func:`default_orbit` at the given image size."""
-    o = default_orbit(root_pos, fovy_deg)
-    return Camera.orbit(
-        o["azimuth"], o["elevation"], o["distance"], o["lookat"], width, height, fovy_deg
-    )
+        return getattr(importlib.import_module("bodymodel.camera.framing"), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -42,7 +42,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from bodymodel.camera.pinhole import Camera, default_orbit
+    from bodymodel.camera.framing import default_camera
+    from bodymodel.camera.pinhole import Camera
     from bodymodel.errors import InputError
     from bodymodel.formats.motion_files import load_motion
     from hitogata.video import check_video_output, render_motion
@@ -67,10 +68,8 @@ def run(args: argparse.Namespace) -> int:
     if args.fps is not None:
         motion = motion.resample(args.fps)
     if args.camera is None:
-        auto = default_orbit(motion.root_pos[:1] if args.follow else motion.root_pos, args.fovy)
-        params = {k: (auto[k] if v is None else v) for k, v in orbit.items()}
-        camera = Camera.orbit(params["azimuth"], params["elevation"], params["distance"],
-                              params["lookat"], size[0], size[1], args.fovy)  # fmt: skip
+        framed = motion.root_pos[:1] if args.follow else motion.root_pos
+        camera = default_camera(framed, size[0], size[1], args.fovy, **orbit)
     stats = render_motion(motion, args.out, camera, follow=args.follow, overlay=args.overlay,
                           alpha=args.alpha, fast=args.fast, force=args.force)  # fmt: skip
     print(f"wrote {args.out}: {stats.frames} frames, {camera.width}x{camera.height} at "

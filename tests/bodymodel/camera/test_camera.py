@@ -9,14 +9,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from bodymodel.camera.pinhole import (
-    CAMERA_NAME,
-    Camera,
-    check_fits,
-    default_camera,
-    follow_cameras,
-    look_at_rotation,
-)
+from bodymodel.camera.pinhole import CAMERA_NAME, Camera, check_fits, look_at_rotation
 from bodymodel.errors import InputError
 
 
@@ -195,24 +188,3 @@ def test_check_fits() -> None:
     check_fits(Camera.look_at((3, 0, 1), (0, 0, 1), width=1920, height=1080), (1920, 1080))
     with pytest.raises(InputError, match="larger than the renderer allows"):
         check_fits(Camera.look_at((3, 0, 1), (0, 0, 1), width=1922, height=1080), (1920, 1080))
-
-
-def test_follow_keeps_pelvis_column() -> None:
-    t = np.linspace(0.0, 2.0, 21)
-    root = np.column_stack([1.2 * t, 0.3 * t, 0.95 + 0.02 * np.sin(6 * t)])
-    cam0 = Camera.orbit(90.0, 10.0, 4.0, root[0])
-    cams = follow_cameras(cam0, root)
-    uv = np.array([c.project(r)[0] for c, r in zip(cams, root)])
-    # horizontal motion is followed, the small vertical bob is not
-    np.testing.assert_allclose(uv[:, 0], uv[0, 0], atol=1e-9)
-    assert np.ptp(uv[:, 1]) > 0.5
-    np.testing.assert_allclose(cams[-1].position - cams[0].position, [2.4, 0.6, 0.0], atol=1e-12)
-
-
-def test_default_camera_frames_the_path() -> None:
-    root = np.column_stack([np.linspace(0, 3, 30), np.zeros(30), np.full(30, 0.95)])
-    cam = default_camera(root, 320, 240)
-    for r in root[[0, -1]]:
-        for p in (r + np.array([0, 0, 0.85]), np.array([r[0], r[1], 0.0])):  # head top, feet
-            uv, z = cam.project(p)
-            assert z > 0 and 0 <= uv[0] <= 319 and 0 <= uv[1] <= 239
