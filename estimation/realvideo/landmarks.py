@@ -61,15 +61,6 @@ REQUIRED_KEYS = (
 )  # fmt: skip
 
 
-class RGBReader(VideoReader):
-    """A :class:`~bodymodel.video.VideoReader` of (H, W, 3) uint8 RGB frames."""
-
-    def _convert(self, rgb: np.ndarray) -> np.ndarray:
-        if self.size != self.source_size:
-            rgb = cv2.resize(rgb, self.size, interpolation=cv2.INTER_AREA)
-        return np.array(rgb)
-
-
 def mask_size(image_size: tuple[int, int], long_side: int = MASK_LONG_SIDE) -> tuple[int, int]:
     """(w, h) of the stored masks of (w, h) frames: the long side at most ``long_side``."""
     w, h = image_size
@@ -354,7 +345,7 @@ def extract_landmarks(
                 return LandmarkRun(lm, True, 0.0, time.perf_counter() - t0, None, None)
     model = model if model is not None else BlazePose()
     t1 = time.perf_counter()
-    with RGBReader(video, window=1) as reader:
+    with VideoReader(video, window=1, rgb=True) as reader:
         size = reader.source_size
         track = track_person(iter(reader), reader.n_frames, model, person, reader.fps,
                              mask_size(size), progress)  # fmt: skip

@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from bodymodel.video import write_video
-from estimation.realvideo.landmarks import RGBReader, load_landmarks
+from bodymodel.video import VideoReader, write_video
+from estimation.realvideo.landmarks import load_landmarks
 from hitogata.cli import main
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "video"
@@ -52,7 +52,7 @@ def test_landmarks_written_then_cached(tmp_path: Path, cache_home: Path, capsys:
 
 
 def test_blanked_frames_are_flagged_and_reported(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:  # fmt: skip
-    with RGBReader(CAM01) as reader:
+    with VideoReader(CAM01, rgb=True) as reader:
         frames = [reader.frame(i) for i in range(12)]
     grey = np.full_like(frames[0], 128)
     video = tmp_path / "blanked.mp4"
