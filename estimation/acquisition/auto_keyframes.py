@@ -16,10 +16,8 @@ Two guards keep the choice on the motion and off the pose model's slips:
   frame whose landmarks jump for one frame (a swap, a limb lost) is not an extreme;
 - a new keyframe keeps at least ``min_gap`` (0.5) of the mean spacing ``span / (n - 1)``
   from the keyframes around it, so the keyframes do not bunch where the model is
-  unsure and leave the rest of the clip to the spline.
-
-(On the Pose2Sim recording's cam02 the choice without them was frames 0, 37, 39, 51, 78,
-79, 80 and 99: three keyframes at a swap, 27- and 37-frame gaps in fast motion.)
+  unsure and leave the rest of the clip to the spline (without these, keyframes
+  bunch at a left/right swap of the pose model and leave long gaps in fast motion).
 """
 
 from __future__ import annotations

@@ -21,12 +21,9 @@ to swap the whole body back, by the same dynamic programming on the turn of the
 person's left-pointing direction (hips and shoulders) between frames: a turn of
 ``theta`` costs ``(theta / 90 deg)^2`` (a flip 4, a 10-degree turn 0.012) and each
 swapped frame ``swap_cost``. Where both labellings turn smoothly the one with fewer
-swapped frames (the model's majority) stands. The per-group 2D passes follow.
-(The Pose2Sim recording's cam02, the person facing the camera with the face blurred:
-the model names the whole body wrongly in 36 of frames 41-81, and the 2D passes alone
-made the other five consistent with them, wrongly; this pass swaps those 36 back, after
-which the 2D landmarks lie within 30-40 px of the other cameras' triangulation, against
-160-290 px before.)
+swapped frames (the model's majority) stands. The per-group 2D passes follow. (A
+person facing the camera, the face hidden, can be named wrongly as a whole for most of
+a stretch of frames; the 2D passes alone would make the rest consistent with them.)
 """
 
 from __future__ import annotations

@@ -61,18 +61,13 @@ _FLOOR = 0.2
 MIN_EXPLAINED = 0.5
 """The least share of the brightness change on half of the links that a fit on the other
 half must explain for the fit to be used (a priori: more than half). With exact
-keyframes every 10 frames: the walk 0.89, the run 0.91, the spin 0.80 (their fits match
-the renderer's lights: correlation 0.93-0.96 over the normals facing the camera), the
-punch -0.13 (only its arms move, and the other half of the links cannot say anything
-of them); the jump 0.99 and the cartwheel 0.65 pass with poor fits (correlation 0.36
-and 0.04), the cartwheel's stopped by :data:`MAX_SPREAD`. The jump rises through the
-key spotlight's cone, a change of light with position that both halves of the links
-see alike (with the lights made directional its fit helps). With 3 degrees of keyframe
-noise the fits explain little."""
+keyframes the renderer's lights are explained well above it; a motion where only a few
+links move (a punch) is not, nor is light that changes with position across the scene;
+with noisy keyframes the fits explain little (the figures: docs/benchmarks.md)."""
 MAX_SPREAD = 0.5
 """The largest standard deviation of the fitted irradiance (mean 1) over the samples seen
-for the fit to be used: the renderer's lights give 0.13-0.23 (the walk, the run, the
-spin); the cartwheel's fit gives 1.0, which no light does."""
+for the fit to be used: the renderer's lights give about 0.1-0.25; a fit much beyond
+that models something no light does."""
 _MIN_ROWS = 50
 """Fewer patch pairs than this: no fit (the luminance stays as it is)."""
 _PATCHES = 10
