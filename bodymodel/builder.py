@@ -2,12 +2,11 @@
 
 The default body (``BodyParams()``: male, stature 1.75 m, 70 kg; standing height of
 the model 1.779 m, since de Leva's landmark lengths overlap by about 1.7 %) is checked in
-as ``mjcf/body.xml``; a test keeps the file and this builder in step.
+as the repository's ``mjcf/body.xml`` (``hitogata body --out mjcf/body.xml``; a test keeps
+the file and this builder in step); the package builds its model here and never reads it.
 """
 
 from __future__ import annotations
-
-from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -16,9 +15,6 @@ import bodymodel.anthropometry as anth
 from bodymodel.anthropometry import BodyParams
 from bodymodel.ranges import joint_range_deg
 from bodymodel.skeleton import AXES, LINK_BY_NAME, LINKS, ROOT_JOINT
-
-MJCF_DIR = Path(__file__).resolve().parent.parent / "mjcf"
-DEFAULT_XML = MJCF_DIR / "body.xml"
 
 # drawing radii as fractions of stature (Winter 2009 girths, rounded)
 _RADIUS = {

@@ -13,7 +13,8 @@ The ``pelvis`` entry is special: ``proximal`` and ``distal`` are the right and t
 hip joints (the hip line), and ``twist`` is the hips (root) bone. Each name may be a list
 of alternatives: the first one present in the file wins.
 
-Built-in maps (:data:`BUILTIN_MAPS`, tried in this order when detecting): ``hitogata``
+Built-in maps (:data:`BUILTIN_MAPS`, read from ``name_maps.json`` beside this module,
+tried in this order when detecting): ``hitogata``
 (our own BVH export), ``mixamo`` (``mixamorig:`` names), ``mocapbank`` (Hips, Chest,
 Chest2, LeftShoulder = upper arm, LeftElbow, LeftWrist, LeftHip, LeftKnee, LeftAnkle),
 ``cmu`` (Acclaim ASF: root, lfemur, ltibia, lfoot, lowerback, thorax, lowerneck, head,
@@ -180,119 +181,27 @@ def load_name_map(path: str | os.PathLike) -> NameMap:
     return map_from_dict(data, str(p))
 
 
-def _sided(
-    name: str,
-    centre: dict[str, tuple],
-    limb: dict[str, tuple],
-    left: str,
-    right: str,
-    **options: bool,
-) -> NameMap:
-    """A map from the centre segments and the left limbs, mirroring names for the right.
-
-    ``limb`` entries name the left side with ``{s}``, filled with ``left`` or ``right``.
-    """
-
-    def roles(entry: tuple, side: str | None = None) -> SegmentRoles:
-        filled = [
-            tuple(a.format(s=side) for a in (r if isinstance(r, tuple) else (r,))) for r in entry
-        ]
-        if len(filled) == 2:
-            filled.append(filled[0])
-        return SegmentRoles(*filled)
-
-    segments = {k: roles(v, None) for k, v in centre.items()}
-    for k, v in limb.items():
-        segments[f"{k}_l"] = roles(v, left)
-        segments[f"{k}_r"] = roles(v, right)
-    return NameMap(name, segments, **options)
+BUILTIN_FILE = Path(__file__).with_name("name_maps.json")
+"""The built-in maps as data: ``{"format": "hitogata-name-maps", "version": 1, "maps":
+[...]}``, each map in the user map format above, in the order :func:`detect_map` tries
+them."""
 
 
-HITOGATA = _sided(
-    "hitogata",
-    {
-        "pelvis": ("thigh_r", "thigh_l", "pelvis"),
-        "torso": ("torso", "head"),
-        "head": ("head", "head_end"),
-    },
-    {
-        "upper_arm": ("upper_arm_{s}", "forearm_{s}"),
-        "forearm": ("forearm_{s}", "forearm_{s}_end"),
-        "thigh": ("thigh_{s}", "shank_{s}"),
-        "shank": ("shank_{s}", "shank_{s}_end"),
-    },
-    "l",
-    "r",
-    strip_prefix=False,
-    native=True,
-)
-MIXAMO = _sided(
-    "mixamo",
-    {
-        "pelvis": ("RightUpLeg", "LeftUpLeg", "Hips"),
-        "torso": ("Spine", "Neck", ("Spine2", "Spine1")),
-        "head": ("Neck", ("HeadTop_End", "Head_end"), "Head"),
-    },
-    {
-        "upper_arm": ("{s}Arm", "{s}ForeArm"),
-        "forearm": ("{s}ForeArm", ("{s}Hand", "{s}ForeArm_end")),
-        "thigh": ("{s}UpLeg", "{s}Leg"),
-        "shank": ("{s}Leg", ("{s}Foot", "{s}Leg_end")),
-    },
-    "Left",
-    "Right",
-)
-MOCAPBANK = _sided(
-    "mocapbank",
-    {
-        "pelvis": ("RightHip", "LeftHip", "Hips"),
-        "torso": ("Chest", "Neck", ("Chest2", "Chest")),
-        "head": ("Neck", ("Head_end", "Neck_end"), ("Head", "Neck")),
-    },
-    {
-        "upper_arm": ("{s}Shoulder", "{s}Elbow"),
-        "forearm": ("{s}Elbow", ("{s}Wrist", "{s}Elbow_end")),
-        "thigh": ("{s}Hip", "{s}Knee"),
-        "shank": ("{s}Knee", ("{s}Ankle", "{s}Knee_end")),
-    },
-    "Left",
-    "Right",
-)
-CMU = _sided(
-    "cmu",
-    {
-        "pelvis": ("rfemur", "lfemur", "root"),
-        "torso": ("lowerback", "lowerneck", ("thorax", "upperback")),
-        "head": ("lowerneck", ("head_end", "upperneck_end"), ("head", "upperneck")),
-    },
-    {
-        "upper_arm": ("{s}humerus", "{s}radius"),
-        "forearm": ("{s}radius", ("{s}wrist", "{s}radius_end")),
-        "thigh": ("{s}femur", "{s}tibia"),
-        "shank": ("{s}tibia", ("{s}foot", "{s}tibia_end")),
-    },
-    "l",
-    "r",
-)
-PLAIN = _sided(
-    "plain",
-    {
-        "pelvis": ("RightUpLeg", "LeftUpLeg", "Hips"),
-        "torso": ("Spine", "Neck", ("Spine2", "Spine1", "Chest", "Spine")),
-        "head": ("Neck", ("Head_end", "HeadTop_End", "Neck_end"), ("Head", "Neck")),
-    },
-    {
-        "upper_arm": ("{s}Arm", "{s}ForeArm"),
-        "forearm": ("{s}ForeArm", ("{s}Hand", "{s}ForeArm_end")),
-        "thigh": ("{s}UpLeg", "{s}Leg"),
-        "shank": ("{s}Leg", ("{s}Foot", "{s}Leg_end")),
-    },
-    "Left",
-    "Right",
-)
+def _builtin_maps() -> dict[str, NameMap]:
+    doc = load_json(BUILTIN_FILE)
+    if not isinstance(doc, dict) or doc.get("format") != "hitogata-name-maps":
+        raise InputError(f"{BUILTIN_FILE}: not a hitogata-name-maps file")
+    maps = [map_from_dict(m, f"{BUILTIN_FILE} map {i}") for i, m in enumerate(doc["maps"])]
+    return {m.name: m for m in maps}
 
-BUILTIN_MAPS: dict[str, NameMap] = {m.name: m for m in (HITOGATA, MIXAMO, MOCAPBANK, CMU, PLAIN)}
+
+BUILTIN_MAPS: dict[str, NameMap] = _builtin_maps()
 """The built-in maps by name, in the order :func:`detect_map` tries them."""
+HITOGATA = BUILTIN_MAPS["hitogata"]
+MIXAMO = BUILTIN_MAPS["mixamo"]
+MOCAPBANK = BUILTIN_MAPS["mocapbank"]
+CMU = BUILTIN_MAPS["cmu"]
+PLAIN = BUILTIN_MAPS["plain"]
 
 
 def detect_map(skeleton: SourceSkeleton, where: str = "the file") -> NameMap:

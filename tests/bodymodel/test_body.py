@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -11,10 +12,10 @@ import pytest
 import bodymodel.anthropometry as anth
 from bodymodel.anthropometry import BodyParams
 from bodymodel.body import Body
-from bodymodel.builder import DEFAULT_XML, body_xml
+from bodymodel.builder import body_xml
 from bodymodel.errors import InputError
 from bodymodel.ranges import joint_range_deg
-from bodymodel.skeleton import HINGE_NAMES, JOINT_NAMES, LEVELS, LINK_NAMES
+from bodymodel.skeleton import HINGE_NAMES, HINGE_QPOS, JOINT_NAMES, LEVELS, LINK_NAMES
 
 EXPECTED_LINKS = {
     "pelvis", "torso", "head", "upper_arm_l", "upper_arm_r", "forearm_l", "forearm_r",
@@ -24,6 +25,7 @@ EXPECTED_JOINTS = {
     "neck", "torso", "shoulder_l", "shoulder_r", "elbow_l", "elbow_r", "hip_l", "hip_r",
     "knee_l", "knee_r",
 }  # fmt: skip
+DEFAULT_XML = Path(__file__).resolve().parents[2] / "mjcf" / "body.xml"
 
 
 @pytest.fixture(scope="module")
@@ -130,8 +132,8 @@ def test_limb_geoms_never_collide_with_each_other(body: Body) -> None:
     # and a crossed-legs pose produces no contacts between limbs
     d = mujoco.MjData(m)
     d.qpos[:] = body.standing_qpos()
-    d.qpos[7 + body.hinge_index("hip_l_x")] = -0.5
-    d.qpos[7 + body.hinge_index("hip_r_x")] = 0.5
+    d.qpos[HINGE_QPOS + body.hinge_index("hip_l_x")] = -0.5
+    d.qpos[HINGE_QPOS + body.hinge_index("hip_r_x")] = 0.5
     mujoco.mj_forward(m, d)
     pairs = {(d.contact.geom1[i], d.contact.geom2[i]) for i in range(d.ncon)}
     assert all(floor in p for p in pairs)
