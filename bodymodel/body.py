@@ -13,7 +13,9 @@ from bodymodel.builder import build_spec
 from bodymodel.errors import InputError
 from bodymodel.skeleton import (
     DOF_NAMES,
+    HINGE_DOF,
     HINGE_NAMES,
+    HINGE_QPOS,
     LEVELS,
     LINK_NAMES,
     LINKS,
@@ -45,10 +47,11 @@ class Body:
         }
         self.levels = dict(LEVELS)
         assert self.model.nq == NQ and self.model.nv == NV
-        # hinges are added in HINGE_NAMES order, so qpos 7.. and qvel 6.. follow it
+        # hinges are added in HINGE_NAMES order, so qpos HINGES and qvel HINGE_DOFS follow it
         for i, hinge in enumerate(HINGE_NAMES):
             jid = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_JOINT, hinge)
-            assert self.model.jnt_qposadr[jid] == 7 + i and self.model.jnt_dofadr[jid] == 6 + i
+            assert self.model.jnt_qposadr[jid] == HINGE_QPOS + i
+            assert self.model.jnt_dofadr[jid] == HINGE_DOF + i
 
     link_names = LINK_NAMES
     hinge_names = HINGE_NAMES

@@ -12,7 +12,7 @@ from bodymodel.anthropometry import BodyParams
 from bodymodel.arrays import readonly
 from bodymodel.errors import InputError
 from bodymodel.rotations import continuous_quaternions
-from bodymodel.skeleton import NQ
+from bodymodel.skeleton import HINGES, NQ, ROOT_POS, ROOT_QUAT
 
 _QUAT_TOL = 1e-6
 
@@ -42,7 +42,7 @@ class Motion:
         if bad.any():
             f, c = np.argwhere(bad)[0]
             raise InputError(f"motion has a non-finite value (first at frame {f}, column {c})")
-        norms = np.linalg.norm(q[:, 3:7], axis=1)
+        norms = np.linalg.norm(q[:, ROOT_QUAT], axis=1)
         if np.abs(norms - 1.0).max() > _QUAT_TOL:
             f = int(np.argmax(np.abs(norms - 1.0)))
             raise InputError(f"root quaternion of frame {f} is not unit (norm {norms[f]:.6g})")
@@ -56,10 +56,10 @@ class Motion:
         """A motion from qpos whose quaternions may be off unit length (they are normalised)."""
         q = np.array(qpos, dtype=np.float64, copy=True)
         if q.ndim == 2 and q.shape[1] == NQ:
-            n = np.linalg.norm(q[:, 3:7], axis=1, keepdims=True)
-            q[:, 3:7] /= np.where(n > 0, n, 1.0)
+            n = np.linalg.norm(q[:, ROOT_QUAT], axis=1, keepdims=True)
+            q[:, ROOT_QUAT] /= np.where(n > 0, n, 1.0)
             # a continuous sign, so that differences and interpolation take the short way
-            q[:, 3:7] = continuous_quaternions(q[:, 3:7], positive_first=False)
+            q[:, ROOT_QUAT] = continuous_quaternions(q[:, ROOT_QUAT], positive_first=False)
         return cls(q, fps, body or BodyParams())
 
     @property
@@ -79,17 +79,17 @@ class Motion:
     @property
     def root_pos(self) -> np.ndarray:
         """(T, 3) root position (m)."""
-        return self.qpos[:, 0:3]
+        return self.qpos[:, ROOT_POS]
 
     @property
     def root_quat(self) -> np.ndarray:
         """(T, 4) root orientation, quaternion w x y z."""
-        return self.qpos[:, 3:7]
+        return self.qpos[:, ROOT_QUAT]
 
     @property
     def hinges(self) -> np.ndarray:
         """(T, 30) hinge angles (rad)."""
-        return self.qpos[:, 7:]
+        return self.qpos[:, HINGES]
 
     def with_qpos(self, qpos: np.ndarray) -> Motion:
         """The same body and rate with other poses."""
@@ -98,7 +98,7 @@ class Motion:
     def with_hinges(self, hinges: np.ndarray) -> Motion:
         """The same root path with other hinge angles (T, 30) in rad."""
         q = np.array(self.qpos)
-        q[:, 7:] = hinges
+        q[:, HINGES] = hinges
         return Motion(q, self.fps, self.body)
 
     def frames(self, start: int, stop: int | None = None) -> Motion:
@@ -122,12 +122,12 @@ class Motion:
         n_new = int(np.floor(self.duration_s * fps + 1e-9)) + 1
         t_new = np.arange(n_new) / fps
         out = np.empty((n_new, NQ))
-        cols = np.r_[0:3, 7:NQ]
+        cols = np.r_[ROOT_POS, HINGES]
         if self.n_frames >= 4:
             out[:, cols] = CubicSpline(t, self.qpos[:, cols], axis=0)(t_new)
         else:
             for c in cols:
                 out[:, c] = np.interp(t_new, t, self.qpos[:, c])
-        rots = Rotation.from_quat(self.qpos[:, 3:7], scalar_first=True)
-        out[:, 3:7] = Slerp(t, rots)(t_new).as_quat(scalar_first=True)
+        rots = Rotation.from_quat(self.qpos[:, ROOT_QUAT], scalar_first=True)
+        out[:, ROOT_QUAT] = Slerp(t, rots)(t_new).as_quat(scalar_first=True)
         return Motion.from_qpos(out, fps, self.body)

@@ -45,7 +45,7 @@ from scipy.spatial.transform import Rotation
 
 from bodymodel.errors import InputError
 from bodymodel.fileio import load_json, write_text
-from bodymodel.skeleton import HINGE_NAMES, NQ
+from bodymodel.skeleton import HINGE_NAMES, HINGE_QPOS, HINGES, NQ, ROOT_POS, ROOT_QUAT
 
 FORMAT = "hitogata-poses"
 
@@ -99,7 +99,7 @@ class PoseSet:
     @property
     def hinges(self) -> np.ndarray:
         """(K, 30) hinge angles (rad)."""
-        return self.qpos[:, 7:]
+        return self.qpos[:, HINGES]
 
     def require_root(self) -> None:
         """Raise unless every pose gives a root position."""
@@ -154,16 +154,16 @@ def parse_poses(doc: object, source: str = "poses") -> PoseSet:
         q = np.zeros(NQ)
         q[3] = 1.0
         if "root_position_m" in entry:
-            q[0:3] = _vector(entry["root_position_m"], 3, f"{where} root_position_m")
+            q[ROOT_POS] = _vector(entry["root_position_m"], 3, f"{where} root_position_m")
         if "root_quat_wxyz" in entry:
             quat = _vector(entry["root_quat_wxyz"], 4, f"{where} root_quat_wxyz")
             norm = np.linalg.norm(quat)
             if norm < 1e-9:
                 raise InputError(f"{where}: root_quat_wxyz is zero")
-            q[3:7] = quat / norm
+            q[ROOT_QUAT] = quat / norm
         elif "root_orientation_deg" in entry:
             ypr = _vector(entry["root_orientation_deg"], 3, f"{where} root_orientation_deg")
-            q[3:7] = Rotation.from_euler("ZYX", ypr, degrees=True).as_quat(scalar_first=True)
+            q[ROOT_QUAT] = Rotation.from_euler("ZYX", ypr, degrees=True).as_quat(scalar_first=True)
         joints = entry.get("joints_deg", {})
         if not isinstance(joints, dict):
             raise InputError(f"{where}: joints_deg must be an object of hinge name: degrees")
@@ -172,7 +172,9 @@ def parse_poses(doc: object, source: str = "poses") -> PoseSet:
                 raise InputError(
                     f"{where}: unknown hinge {name!r}; valid names are {', '.join(HINGE_NAMES)}"
                 )
-            q[7 + HINGE_NAMES.index(name)] = math.radians(_number(value, f"{where} {name}"))
+            q[HINGE_QPOS + HINGE_NAMES.index(name)] = math.radians(
+                _number(value, f"{where} {name}")
+            )
         frames.append(frame)
         rows.append(q)
         has_root.append("root_position_m" in entry)
@@ -197,9 +199,11 @@ def poses_to_json(poses: PoseSet, height_m: float | None = None) -> dict:
         q = poses.qpos[k]
         entry: dict = {"frame": int(poses.frames[k])}
         if poses.has_root[k]:
-            entry["root_position_m"] = [float(v) for v in q[0:3]]
-            entry["root_quat_wxyz"] = [float(v) for v in q[3:7]]
-        entry["joints_deg"] = {h: float(np.degrees(q[7 + i])) for i, h in enumerate(HINGE_NAMES)}
+            entry["root_position_m"] = [float(v) for v in q[ROOT_POS]]
+            entry["root_quat_wxyz"] = [float(v) for v in q[ROOT_QUAT]]
+        entry["joints_deg"] = {
+            h: float(np.degrees(q[HINGE_QPOS + i])) for i, h in enumerate(HINGE_NAMES)
+        }
         if poses.weights[k] != 1.0:
             entry["weight"] = float(poses.weights[k])
         out.append(entry)

@@ -22,7 +22,7 @@ import numpy as np
 
 from bodymodel.errors import InputError
 from bodymodel.motion import Motion
-from bodymodel.skeleton import HINGE_NAMES
+from bodymodel.skeleton import HINGE_NAMES, HINGES
 
 
 def _twin(hinge: str) -> str:
@@ -76,7 +76,7 @@ def mirror(motion: Motion) -> Motion:
     q[:, 1] = -q[:, 1]
     q[:, 4] = -q[:, 4]
     q[:, 6] = -q[:, 6]
-    q[:, 7:] = mirror_hinges(motion.hinges)
+    q[:, HINGES] = mirror_hinges(motion.hinges)
     return Motion(q, motion.fps, motion.body)
 
 

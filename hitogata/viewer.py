@@ -27,6 +27,7 @@ from pathlib import Path
 from bodymodel.camera.pinhole import CAMERA_NAME, Camera
 from bodymodel.errors import InputError
 from bodymodel.motion import Motion
+from bodymodel.skeleton import ROOT_POS
 
 # GLFW key codes (glfw3.h)
 KEY_SPACE = 32
@@ -189,7 +190,7 @@ def play(
             handle.cam.distance = 4.0
             handle.cam.azimuth = 35.0 + 180.0  # MuJoCo's azimuth is where the camera looks
             handle.cam.elevation = -12.0
-            handle.cam.lookat[:] = motion.qpos[0, :3]
+            handle.cam.lookat[:] = motion.qpos[0, ROOT_POS]
         last = t_open = time.perf_counter()
         period = 1.0 / 60.0
         while handle.is_running():

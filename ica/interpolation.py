@@ -41,7 +41,7 @@ from bodymodel.anthropometry import BodyParams
 from bodymodel.errors import InputError
 from bodymodel.motion import Motion
 from bodymodel.poses import PoseSet
-from bodymodel.skeleton import NQ
+from bodymodel.skeleton import NQ, ROOT_POS, ROOT_QUAT
 from ica.model import MotionICA
 from ica.priors import ComponentPrior, choose_beta, condition, fit_priors
 from ica.signals import SignalSpec, qpos_to_signals, signals_to_qpos
@@ -117,13 +117,15 @@ def root_path(
         q[:, 3] = 1.0
         return q
     fk = (poses.frames if frames_key is None else frames_key)[has].astype(np.float64)
-    q[:, 0:3] = curve_through(fk, poses.qpos[has, 0:3], frames_out, smooth and len(has) >= 3)
+    q[:, ROOT_POS] = curve_through(
+        fk, poses.qpos[has, ROOT_POS], frames_out, smooth and len(has) >= 3
+    )
     if len(has) == 1:
-        q[:, 3:7] = poses.qpos[has[0], 3:7]
+        q[:, ROOT_QUAT] = poses.qpos[has[0], ROOT_QUAT]
     else:
-        rots = Rotation.from_quat(poses.qpos[has, 3:7], scalar_first=True)
+        rots = Rotation.from_quat(poses.qpos[has, ROOT_QUAT], scalar_first=True)
         f = np.clip(np.asarray(frames_out, dtype=np.float64), fk[0], fk[-1])
-        q[:, 3:7] = Slerp(fk, rots)(f).as_quat(scalar_first=True)
+        q[:, ROOT_QUAT] = Slerp(fk, rots)(f).as_quat(scalar_first=True)
     return q
 
 

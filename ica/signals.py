@@ -22,7 +22,7 @@ from scipy.spatial.transform import Rotation
 
 from bodymodel.errors import InputError
 from bodymodel.rotations import yaw_pitch_roll
-from bodymodel.skeleton import HINGE_NAMES, NQ
+from bodymodel.skeleton import HINGE_NAMES, HINGES, NQ, ROOT_QUAT
 
 ROOT_HEIGHT_NAMES: tuple[str, ...] = ("root_z",)
 ROOT_TILT_NAMES: tuple[str, ...] = ("root_pitch", "root_roll")
@@ -83,11 +83,11 @@ def qpos_to_signals(qpos: np.ndarray, spec: SignalSpec) -> np.ndarray:
         (T, spec.size) signals in ``spec.names`` order (rad; ``root_z`` in m).
     """
     q = np.asarray(qpos, dtype=np.float64)
-    cols = [q[:, 7:NQ]]
+    cols = [q[:, HINGES]]
     if spec.root_height:
         cols.append(q[:, 2:3])
     if spec.root_orientation:
-        ypr = yaw_pitch_roll(q[:, 3:7])
+        ypr = yaw_pitch_roll(q[:, ROOT_QUAT])
         # the Euler angles jump by 2 pi where a tilt crosses +-pi; unwrapping keeps the
         # series continuous for PCA (pitch stays in (-pi/2, pi/2) by construction)
         cols.append(np.column_stack([ypr[:, 1], np.unwrap(ypr[:, 2])]))
@@ -115,14 +115,14 @@ def signals_to_qpos(signals: np.ndarray, base_qpos: np.ndarray, spec: SignalSpec
             f"signals {s.shape} and base poses {q.shape} do not match {spec.size} signals"
         )
     n_h = len(HINGE_NAMES)
-    q[:, 7:] = s[:, :n_h]
+    q[:, HINGES] = s[:, :n_h]
     col = n_h
     if spec.root_height:
         q[:, 2] = s[:, col]
         col += 1
     if spec.root_orientation:
-        ypr = yaw_pitch_roll(q[:, 3:7])
+        ypr = yaw_pitch_roll(q[:, ROOT_QUAT])
         ypr[:, 1] = s[:, col]
         ypr[:, 2] = s[:, col + 1]
-        q[:, 3:7] = Rotation.from_euler("ZYX", ypr).as_quat(scalar_first=True)
+        q[:, ROOT_QUAT] = Rotation.from_euler("ZYX", ypr).as_quat(scalar_first=True)
     return q

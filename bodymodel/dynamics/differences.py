@@ -28,7 +28,16 @@ import numpy as np
 from bodymodel.arrays import readonly
 from bodymodel.errors import InputError
 from bodymodel.motion import Motion
-from bodymodel.skeleton import NQ, NV
+from bodymodel.skeleton import (
+    HINGE_DOF,
+    HINGE_DOFS,
+    HINGE_QPOS,
+    HINGES,
+    NQ,
+    NV,
+    ROOT_LINEAR,
+    ROOT_POS,
+)
 
 _FREE_BODY_XML = """
 <mujoco><worldbody><body><freejoint/><geom size="0.1"/></body></worldbody></mujoco>
@@ -120,14 +129,14 @@ def central_differences(qpos: np.ndarray, fps: float) -> Derivatives:
         raise InputError(f"fps must be a positive number, got {fps}")
     h = 1.0 / fps
     half = np.empty((len(q) - 1, NV))
-    half[:, :6] = root_half_step_velocities(q[:, :7], h)
-    half[:, 6:] = np.diff(q[:, 7:], axis=0) / h
+    half[:, :HINGE_DOF] = root_half_step_velocities(q[:, :HINGE_QPOS], h)
+    half[:, HINGE_DOFS] = np.diff(q[:, HINGES], axis=0) / h
     qvel = 0.5 * (half[1:] + half[:-1])
     qacc = (half[1:] - half[:-1]) / h
     # the hinges and the root position straight from eqs 11-12, so that they are the
     # patent's formulas to the last bit rather than through the half steps
-    lin = np.r_[0:3, 7:NQ]
-    dof = np.r_[0:3, 6:NV]
+    lin = np.r_[ROOT_POS, HINGES]
+    dof = np.r_[ROOT_LINEAR, HINGE_DOFS]
     qvel[:, dof] = (q[2:, lin] - q[:-2, lin]) / (2.0 * h)
     qacc[:, dof] = (q[2:, lin] - 2.0 * q[1:-1, lin] + q[:-2, lin]) / h**2
     return Derivatives(np.arange(1, len(q) - 1), q[1:-1], qvel, qacc, fps)

@@ -36,13 +36,27 @@ from bodymodel.dynamics.differences import central_differences
 from bodymodel.errors import InputError
 from bodymodel.fileio import check_output_path, save_npz, write_text
 from bodymodel.motion import Motion
-from bodymodel.skeleton import DOF_NAMES, JOINT_NAMES, LINK_NAMES, NQ, NV, hinge_slice
+from bodymodel.skeleton import (
+    DOF_NAMES,
+    HINGE_DOF,
+    HINGE_DOFS,
+    JOINT_NAMES,
+    LINK_NAMES,
+    NQ,
+    NV,
+    ROOT_ANGULAR,
+    ROOT_LINEAR,
+    hinge_slice,
+)
 
 METHODS = ("mujoco", "newton-euler")
 
 LINK_DOFS: tuple[slice, ...] = (
-    slice(0, 6),
-    *(slice(6 + hinge_slice(j).start, 6 + hinge_slice(j).stop) for j in JOINT_NAMES),
+    slice(0, HINGE_DOF),
+    *(
+        slice(HINGE_DOF + hinge_slice(j).start, HINGE_DOF + hinge_slice(j).stop)
+        for j in JOINT_NAMES
+    ),
 )
 """For each link in ``LINK_NAMES`` order, the dofs of the joint that moves it: the root's
 six for the pelvis, the three hinges of the link's joint otherwise."""
@@ -98,17 +112,17 @@ class Torques:
     @property
     def root_force(self) -> np.ndarray:
         """(F, 3) root force, world axes (N)."""
-        return self.tau[:, 0:3]
+        return self.tau[:, ROOT_LINEAR]
 
     @property
     def root_moment(self) -> np.ndarray:
         """(F, 3) root moment about the pelvis origin, pelvis axes (N m)."""
-        return self.tau[:, 3:6]
+        return self.tau[:, ROOT_ANGULAR]
 
     @property
     def hinge_torques(self) -> np.ndarray:
         """(F, 30) hinge torques (N m) in ``HINGE_NAMES`` order."""
-        return self.tau[:, 6:]
+        return self.tau[:, HINGE_DOFS]
 
 
 class _Solver:
@@ -202,12 +216,12 @@ def inverse_dynamics_states(
     model, data = solver.model, solver.data
     out = np.empty((len(qpos), NV))
     if fixed_base:
-        data.qvel[:6] = 0.0
-        data.qacc[:6] = 0.0
+        data.qvel[:HINGE_DOF] = 0.0
+        data.qacc[:HINGE_DOF] = 0.0
         for f in range(len(qpos)):
             data.qpos[:] = qpos[f]
-            data.qvel[6:] = qvel[f, 6:]
-            data.qacc[6:] = qacc[f, 6:]
+            data.qvel[HINGE_DOFS] = qvel[f, HINGE_DOFS]
+            data.qacc[HINGE_DOFS] = qacc[f, HINGE_DOFS]
             mujoco.mj_inverse(model, data)
             out[f] = data.qfrc_inverse
     else:

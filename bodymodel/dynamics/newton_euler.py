@@ -81,6 +81,7 @@ import numpy as np
 
 from bodymodel.errors import InputError
 from bodymodel.rotations import quat_to_matrix, skew
+from bodymodel.skeleton import ROOT_ANGULAR, ROOT_LINEAR, ROOT_QUAT
 
 # Long motions run in blocks of frames: a block's few hundred (T, 3) temporaries then stay
 # in the CPU cache (measured: about a quarter faster per frame at T = 10,000)
@@ -404,7 +405,7 @@ def inverse_dynamics(
             for s in range(0, t, _CHUNK_FRAMES)
         ])  # fmt: skip
     tau = np.zeros((t, model.nv))
-    r_base = quat_to_matrix(qpos[:, 3:7])
+    r_base = quat_to_matrix(qpos[:, ROOT_QUAT])
     # one cos and sin per hinge and frame, rows contiguous for the per-link work
     angles = qpos[:, model.qpos_adr].T
     cos_q, sin_q = np.cos(angles), np.sin(angles)
@@ -417,9 +418,9 @@ def inverse_dynamics(
         dw0 = np.zeros((t, 3))
         dv0 = np.einsum("tji,j->ti", r_base, -model.gravity)
     else:
-        w0 = np.ascontiguousarray(qvel[:, 3:6])
-        dw0 = np.ascontiguousarray(qacc[:, 3:6])
-        dv0 = np.einsum("tji,tj->ti", r_base, qacc[:, 0:3] - model.gravity)
+        w0 = np.ascontiguousarray(qvel[:, ROOT_ANGULAR])
+        dw0 = np.ascontiguousarray(qacc[:, ROOT_ANGULAR])
+        dv0 = np.einsum("tji,tj->ti", r_base, qacc[:, ROOT_LINEAR] - model.gravity)
 
     # forward passes, branch by branch: w, dw, dv of links 0 .. n_k of every branch
     turns: list[list[_HingeTurn]] = []
@@ -521,6 +522,6 @@ def inverse_dynamics(
             hanging_f[key] = hanging_f.get(key, 0.0) + f_par
             hanging_n[key] = hanging_n.get(key, 0.0) + n_par
     assert not hanging_f, "every branch's force reaches its parent"
-    tau[:, 0:3] = np.einsum("tij,tj->ti", r_base, f_base)
-    tau[:, 3:6] = n_base
+    tau[:, ROOT_LINEAR] = np.einsum("tij,tj->ti", r_base, f_base)
+    tau[:, ROOT_ANGULAR] = n_base
     return tau

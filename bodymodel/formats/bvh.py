@@ -43,7 +43,7 @@ from bodymodel.fileio import require_file, write_text
 from bodymodel.formats.source_skeleton import Y_UP_TO_Z_UP, SourceSkeleton, guess_unit
 from bodymodel.motion import Motion
 from bodymodel.rotations import euler_xyz
-from bodymodel.skeleton import LINK_NAMES, LINKS
+from bodymodel.skeleton import HINGE_QPOS, LINK_NAMES, LINKS, ROOT_POS, ROOT_QUAT
 
 _CHANNELS = {
     "xposition": ("p", 0),
@@ -377,13 +377,13 @@ def bvh_text(motion: Motion) -> str:
     write_joint("pelvis", 0)
     q = motion.qpos
     t = motion.n_frames
-    columns = [q[:, 0:3] @ p.T]
-    root = Rotation.from_quat(q[:, 3:7], scalar_first=True).as_matrix()
+    columns = [q[:, ROOT_POS] @ p.T]
+    root = Rotation.from_quat(q[:, ROOT_QUAT], scalar_first=True).as_matrix()
     # the pelvis in our axes as x-y-z angles, continuous over time: the same identity
     columns.append(zxy_channels_deg(euler_xyz(root, np.zeros(3))))
     # the BVH joint order (depth first through ``children``) is LINKS order
     for k in range(len(LINKS) - 1):
-        columns.append(zxy_channels_deg(q[:, 7 + 3 * k : 10 + 3 * k]))
+        columns.append(zxy_channels_deg(q[:, HINGE_QPOS + 3 * k : HINGE_QPOS + 3 * k + 3]))
     table = np.column_stack(columns)
     out.write(f"MOTION\nFrames: {t}\nFrame Time: {1.0 / motion.fps:.10f}\n")
     np.savetxt(out, table, fmt="%.10f", delimiter=" ")

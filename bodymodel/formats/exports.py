@@ -42,7 +42,7 @@ from bodymodel.builder import body_xml
 from bodymodel.errors import InputError
 from bodymodel.fileio import load_json, write_text
 from bodymodel.motion import Motion
-from bodymodel.skeleton import HINGE_NAMES, NQ
+from bodymodel.skeleton import HINGE_NAMES, HINGES, NQ, ROOT_POS, ROOT_QUAT
 
 JSON_FORMAT = "hitogata-motion-json"
 JSON_VERSION = 1
@@ -51,12 +51,12 @@ JSON_VERSION = 1
 def motion_to_json_dict(motion: Motion) -> dict:
     """The JSON structure of the module docstring, as Python objects."""
     q = motion.qpos
-    hinges = np.rad2deg(q[:, 7:])
+    hinges = np.rad2deg(q[:, HINGES])
     frames = [
         {
             "time_s": float(t),
-            "root_position_m": q[i, 0:3].tolist(),
-            "root_quat_wxyz": q[i, 3:7].tolist(),
+            "root_position_m": q[i, ROOT_POS].tolist(),
+            "root_quat_wxyz": q[i, ROOT_QUAT].tolist(),
             "hinges_deg": hinges[i].tolist(),
         }
         for i, t in enumerate(motion.times)
@@ -100,7 +100,7 @@ def load_motion_json(path: str | os.PathLike) -> Motion:
         raise InputError(f"{p}: malformed JSON motion ({exc})") from None
     if qpos.ndim != 2 or qpos.shape[1] != NQ:
         raise InputError(f"{p}: frames must hold {NQ} numbers each, got shape {qpos.shape}")
-    qpos[:, 7:] = np.deg2rad(qpos[:, 7:])
+    qpos[:, HINGES] = np.deg2rad(qpos[:, HINGES])
     return Motion(qpos, fps, body)
 
 

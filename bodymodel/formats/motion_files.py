@@ -27,7 +27,7 @@ from bodymodel.errors import InputError
 from bodymodel.fileio import load_npz, require_file, save_npz, write_text
 from bodymodel.motion import Motion
 from bodymodel.rotations import yaw_pitch_roll
-from bodymodel.skeleton import HINGE_NAMES, NQ, QPOS_NAMES
+from bodymodel.skeleton import HINGE_NAMES, HINGES, NQ, QPOS_NAMES, ROOT_POS, ROOT_QUAT
 
 FORMAT = "hitogata-motion"
 VERSION = 1
@@ -139,10 +139,10 @@ def load_motion_csv(path: str | os.PathLike) -> Motion:
     if not np.isfinite(table).all():
         raise InputError(f"{p}: contains a non-finite value")
     qpos = np.empty((len(table), NQ))
-    qpos[:, 0:3] = table[:, 2:5]
+    qpos[:, ROOT_POS] = table[:, 2:5]
     rot = Rotation.from_euler("ZYX", table[:, 5:8], degrees=True)
-    qpos[:, 3:7] = rot.as_quat(scalar_first=True)
-    qpos[:, 7:] = np.deg2rad(table[:, 8:])
+    qpos[:, ROOT_QUAT] = rot.as_quat(scalar_first=True)
+    qpos[:, HINGES] = np.deg2rad(table[:, 8:])
     return Motion.from_qpos(qpos, fps, body)
 
 

@@ -62,7 +62,7 @@ from bodymodel.formats.source_skeleton import SourceSkeleton
 from bodymodel.motion import Motion
 from bodymodel.ranges import joint_range_deg
 from bodymodel.rotations import angle_between_deg, euler_xyz, min_rotation, unit, wrap_angle
-from bodymodel.skeleton import LINK_NAMES, LINKS, NQ
+from bodymodel.skeleton import HINGE_QPOS, LINK_NAMES, LINKS, NQ, ROOT_POS, ROOT_QUAT
 
 # each link's rest direction in its own frame (proximal -> distal; the pelvis: hip line)
 _REST_DIR = {
@@ -280,16 +280,16 @@ def retarget(
 
     t = skel.n_frames
     qpos = np.zeros((t, NQ))
-    qpos[:, 3:7] = Rotation.from_matrix(rots["pelvis"]).as_quat(scalar_first=True)
+    qpos[:, ROOT_QUAT] = Rotation.from_matrix(rots["pelvis"]).as_quat(scalar_first=True)
     for k, link in enumerate(LINKS[1:]):
         local = np.swapaxes(rots[link.parent], 1, 2) @ rots[link.name]
         hinges = [f"{link.joint}_{a}" for a in "xyz"]
         centre = np.deg2rad([np.mean(joint_range_deg(h)) for h in hinges])
-        qpos[:, 7 + 3 * k : 10 + 3 * k] = euler_xyz(local, centre)
+        qpos[:, HINGE_QPOS + 3 * k : HINGE_QPOS + 3 * k + 3] = euler_xyz(local, centre)
 
     g = our.geometry
     scale = (g.thigh + g.shank) / _leg_length(skel, roles)
-    qpos[:, 0:3] = 0.5 * (skel.pos[:, hip_l] + skel.pos[:, hip_r]) * scale
+    qpos[:, ROOT_POS] = 0.5 * (skel.pos[:, hip_l] + skel.pos[:, hip_r]) * scale
     if not name_map.native:
         ends = kinematics.end_points(our, qpos)
         lowest = min(ends["ankle_l"][:, 2].min(), ends["ankle_r"][:, 2].min())

@@ -37,7 +37,7 @@ def run(args: argparse.Namespace) -> int:
     from bodymodel.dynamics.inverse import inverse_dynamics, save_torques
     from bodymodel.fileio import check_output_path, require_file
     from bodymodel.formats.motion_files import load_motion
-    from bodymodel.skeleton import JOINT_NAMES, hinge_slice
+    from bodymodel.skeleton import HINGE_DOF, JOINT_NAMES, hinge_slice
     from hitogata.cli_util import refuse_overwrite
 
     out = check_output_path(args.out, (".csv", ".npz"))
@@ -56,7 +56,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"  peak |root moment| {np.linalg.norm(torques.root_moment, axis=1).max():9.2f} N m")
     for joint in JOINT_NAMES:
         s = hinge_slice(joint)
-        x, y, z = peak[6 + s.start : 6 + s.stop]
+        x, y, z = peak[HINGE_DOF + s.start : HINGE_DOF + s.stop]
         print(f"  peak |tau| {joint:<11} x {x:8.2f}  y {y:8.2f}  z {z:8.2f} N m")
     if args.check:
         other = "newton-euler" if args.method == "mujoco" else "mujoco"

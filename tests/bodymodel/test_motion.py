@@ -8,6 +8,7 @@ from scipy.spatial.transform import Rotation
 
 from bodymodel.errors import InputError
 from bodymodel.motion import Motion
+from bodymodel.skeleton import HINGES, ROOT_QUAT
 
 
 def walk_like(t: int = 40, fps: float = 30.0) -> Motion:
@@ -15,8 +16,8 @@ def walk_like(t: int = 40, fps: float = 30.0) -> Motion:
     q = np.zeros((t, 37))
     q[:, 0] = 1.2 * time
     q[:, 2] = 0.93 + 0.02 * np.sin(4 * np.pi * time)
-    q[:, 3:7] = Rotation.from_euler("z", 0.3 * time[:, None]).as_quat(scalar_first=True)
-    q[:, 7:] = 0.4 * np.sin(2 * np.pi * time[:, None] + np.arange(30)[None] * 0.2)
+    q[:, ROOT_QUAT] = Rotation.from_euler("z", 0.3 * time[:, None]).as_quat(scalar_first=True)
+    q[:, HINGES] = 0.4 * np.sin(2 * np.pi * time[:, None] + np.arange(30)[None] * 0.2)
     return Motion(q, fps)
 
 
@@ -46,7 +47,7 @@ def test_validation(mutate, match: str) -> None:
 
 def test_from_qpos_normalises_and_makes_quaternion_sign_continuous() -> None:
     q = walk_like().qpos.copy()
-    q[5:, 3:7] *= -2.0
+    q[5:, ROOT_QUAT] *= -2.0
     m = Motion.from_qpos(q, 30)
     np.testing.assert_allclose(np.linalg.norm(m.root_quat, axis=1), 1.0)
     assert (np.einsum("ij,ij->i", m.root_quat[1:], m.root_quat[:-1]) > 0).all()
@@ -57,7 +58,7 @@ def test_resample_keeps_samples_and_interpolates_smoothly() -> None:
     up = m.resample(120.0)
     assert up.n_frames == 241 and up.fps == 120.0
     # every 4th frame of the 120 Hz motion is an original sample
-    np.testing.assert_allclose(up.qpos[::4, 7:], m.qpos[:, 7:], atol=1e-12)
+    np.testing.assert_allclose(up.qpos[::4, HINGES], m.qpos[:, HINGES], atol=1e-12)
     np.testing.assert_allclose(np.abs(np.einsum("ij,ij->i", up.root_quat[::4], m.root_quat)),
                                1.0, atol=1e-12)  # fmt: skip
     # in between, close to the analytic curve

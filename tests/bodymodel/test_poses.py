@@ -10,7 +10,7 @@ import pytest
 
 from bodymodel.errors import InputError
 from bodymodel.poses import load_poses, parse_poses, poses_from_motion, save_poses
-from bodymodel.skeleton import HINGE_NAMES
+from bodymodel.skeleton import HINGE_NAMES, HINGES, ROOT_POS, ROOT_QUAT
 
 
 def test_parse_defaults_and_units() -> None:
@@ -28,7 +28,9 @@ def test_parse_defaults_and_units() -> None:
     assert p.hinges[0, HINGE_NAMES.index("knee_l_y")] == pytest.approx(math.pi / 4)
     assert np.count_nonzero(p.hinges[0]) == 1  # missing hinges are zero
     # yaw 90 deg about z: quaternion (cos 45, 0, 0, sin 45)
-    np.testing.assert_allclose(p.qpos[0, 3:7], [math.sqrt(0.5), 0, 0, math.sqrt(0.5)], atol=1e-12)
+    np.testing.assert_allclose(
+        p.qpos[0, ROOT_QUAT], [math.sqrt(0.5), 0, 0, math.sqrt(0.5)], atol=1e-12
+    )
     with pytest.raises(InputError, match="no root_position_m"):
         p.require_root()
     with pytest.raises(InputError, match="beyond the last frame"):
@@ -61,10 +63,10 @@ def test_order_and_empty() -> None:
 def test_round_trip_through_file(tmp_path) -> None:
     rng = np.random.default_rng(0)
     q = np.zeros((20, 37))
-    q[:, :3] = rng.normal(size=(20, 3))
+    q[:, ROOT_POS] = rng.normal(size=(20, 3))
     quat = rng.normal(size=(20, 4))
-    q[:, 3:7] = quat / np.linalg.norm(quat, axis=1, keepdims=True)
-    q[:, 7:] = rng.uniform(-1, 1, size=(20, 30))
+    q[:, ROOT_QUAT] = quat / np.linalg.norm(quat, axis=1, keepdims=True)
+    q[:, HINGES] = rng.uniform(-1, 1, size=(20, 30))
     p = poses_from_motion(q, [0, 7, 19], fps=30.0)
     path = tmp_path / "k.json"
     save_poses(path, p)

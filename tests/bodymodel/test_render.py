@@ -16,7 +16,7 @@ from bodymodel.builder import build_spec
 from bodymodel.camera.pinhole import Camera, look_at_rotation
 from bodymodel.errors import InputError
 from bodymodel.render import BodyRenderer, add_camera
-from bodymodel.skeleton import HINGE_NAMES, LINK_NAMES
+from bodymodel.skeleton import HINGE_NAMES, HINGE_QPOS, LINK_NAMES, ROOT_QUAT
 
 BODY = get_body()
 SPHERE_R = 0.03
@@ -46,12 +46,12 @@ def _pose(seed: int) -> np.ndarray:
     rng = np.random.default_rng(seed)
     q = BODY.standing_qpos()
     q[0:2] = rng.uniform(-0.3, 0.3, 2)
-    q[3:7] = Rotation.from_euler("z", rng.uniform(-0.5, 0.5)).as_quat(scalar_first=True)
+    q[ROOT_QUAT] = Rotation.from_euler("z", rng.uniform(-0.5, 0.5)).as_quat(scalar_first=True)
     for hinge, lo, hi in (("shoulder_l_x", 0.3, 0.9), ("shoulder_r_x", -0.9, -0.3),
                           ("elbow_l_y", -1.2, -0.3), ("elbow_r_y", -1.2, -0.3),
                           ("hip_l_y", -0.6, 0.3), ("hip_r_y", -0.6, 0.3),
                           ("knee_l_y", 0.1, 0.9), ("knee_r_y", 0.1, 0.9)):  # fmt: skip
-        q[7 + HINGE_NAMES.index(hinge)] = rng.uniform(lo, hi)
+        q[HINGE_QPOS + HINGE_NAMES.index(hinge)] = rng.uniform(lo, hi)
     return q
 
 

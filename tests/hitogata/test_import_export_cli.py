@@ -13,7 +13,7 @@ import pytest
 
 from bodymodel.formats.exports import load_motion_json
 from bodymodel.formats.motion_files import load_motion
-from bodymodel.skeleton import HINGE_NAMES
+from bodymodel.skeleton import HINGE_NAMES, HINGE_QPOS
 from hitogata.cli import main
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "motions"
@@ -100,7 +100,7 @@ def test_info(capsys, walk_npz: Path) -> None:
 def test_info_flags_hinges_outside_range(tmp_path: Path, capsys, walk_npz: Path) -> None:
     m = load_motion(walk_npz)
     q = np.array(m.qpos)
-    q[5, 7 + HINGE_NAMES.index("knee_l_y")] = np.deg2rad(170.0)  # past 150 deg
+    q[5, HINGE_QPOS + HINGE_NAMES.index("knee_l_y")] = np.deg2rad(170.0)  # past 150 deg
     path = tmp_path / "bent.npz"
     np.savez(path, qpos=q, fps=30.0)
     code, text, _ = _run(capsys, "info", str(path))

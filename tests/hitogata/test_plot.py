@@ -10,7 +10,7 @@ from bodymodel.body import get_body
 from bodymodel.errors import InputError
 from bodymodel.formats.motion_files import save_motion
 from bodymodel.motion import Motion
-from bodymodel.skeleton import HINGE_NAMES, JOINT_NAMES
+from bodymodel.skeleton import HINGE_NAMES, HINGE_QPOS, JOINT_NAMES
 from hitogata.cli import main
 from hitogata.plots import joint_angle_panels, plot_time_series
 
@@ -19,8 +19,8 @@ def _motion() -> Motion:
     body = get_body()
     t = np.arange(45) / 30.0
     q = np.tile(body.standing_qpos(), (45, 1))
-    q[:, 7 + HINGE_NAMES.index("knee_l_y")] = 0.5 * (1 - np.cos(2 * np.pi * t))
-    q[:, 7 + HINGE_NAMES.index("neck_z")] = -0.3 * np.sin(2 * np.pi * t)
+    q[:, HINGE_QPOS + HINGE_NAMES.index("knee_l_y")] = 0.5 * (1 - np.cos(2 * np.pi * t))
+    q[:, HINGE_QPOS + HINGE_NAMES.index("neck_z")] = -0.3 * np.sin(2 * np.pi * t)
     return Motion(q, 30.0)
 
 

@@ -20,7 +20,7 @@ from bodymodel.camera.pinhole import Camera
 from bodymodel.formats.motion_files import save_motion
 from bodymodel.motion import Motion
 from bodymodel.render import BodyRenderer
-from bodymodel.skeleton import HINGE_NAMES
+from bodymodel.skeleton import HINGE_NAMES, HINGE_QPOS, ROOT_POS
 from bodymodel.video import PREVIEW, FrameWriter, H264Writer
 from hitogata.cli import main
 from hitogata.video import render_to_writer
@@ -36,9 +36,13 @@ def walk(n_frames: int = N_FRAMES, fps: float = FPS) -> Motion:
     q = np.tile(BODY.standing_qpos(), (n_frames, 1))
     q[:, 0] = 1.0 * t - 0.2
     for side, phase in (("l", 0.0), ("r", np.pi)):
-        q[:, 7 + HINGE_NAMES.index(f"hip_{side}_y")] = 0.5 * np.sin(2 * np.pi * t + phase)
-        q[:, 7 + HINGE_NAMES.index(f"knee_{side}_y")] = 0.4 * (1 - np.cos(2 * np.pi * t + phase))
-        q[:, 7 + HINGE_NAMES.index(f"shoulder_{side}_y")] = -0.4 * np.sin(2 * np.pi * t + phase)
+        q[:, HINGE_QPOS + HINGE_NAMES.index(f"hip_{side}_y")] = 0.5 * np.sin(2 * np.pi * t + phase)
+        q[:, HINGE_QPOS + HINGE_NAMES.index(f"knee_{side}_y")] = 0.4 * (
+            1 - np.cos(2 * np.pi * t + phase)
+        )
+        q[:, HINGE_QPOS + HINGE_NAMES.index(f"shoulder_{side}_y")] = -0.4 * np.sin(
+            2 * np.pi * t + phase
+        )
     return Motion(q, fps)
 
 
@@ -75,13 +79,13 @@ def test_mp4_frames_size_and_body_where_projected(files) -> None:
             iou = (body & seen).sum() / (body | seen).sum()
             assert iou > 0.8, (f, iou)
             # the projected pelvis origin lies inside the silhouette decoded from the video
-            pelvis = motion.qpos[f, :3]
+            pelvis = motion.qpos[f, ROOT_POS]
             uv, _ = cam.project(pelvis + np.array([0.0, 0.0, 0.05]))
             u, v = np.rint(uv).astype(int)
             assert seen[v - 1 : v + 2, u - 1 : u + 2].all(), f
     # the body walks along +x, which this camera (on +y, looking at -y) sees moving left
     cols = [np.nonzero(_silhouette(video[f], empty))[1].mean() for f in (0, N_FRAMES - 1)]
-    du = cam.project(motion.qpos[-1, :3])[0][0] - cam.project(motion.qpos[0, :3])[0][0]
+    du = cam.project(motion.qpos[-1, ROOT_POS])[0][0] - cam.project(motion.qpos[0, ROOT_POS])[0][0]
     assert du < -10 and abs((cols[1] - cols[0]) - du) < 4
 
 

@@ -16,7 +16,7 @@ from bodymodel.body import get_body
 from bodymodel.dynamics.inverse import csv_columns, inverse_dynamics
 from bodymodel.formats.motion_files import save_motion
 from bodymodel.motion import Motion
-from bodymodel.skeleton import DOF_NAMES
+from bodymodel.skeleton import DOF_NAMES, HINGES, ROOT_QUAT
 from hitogata.cli import main
 
 PARAMS = BodyParams(1.6, 55.0, "female")
@@ -28,8 +28,8 @@ def motion() -> Motion:
     t = np.arange(25) / fps
     q = np.tile(get_body(PARAMS).standing_qpos(), (len(t), 1))
     q[:, 0] = 1.2 * t
-    q[:, 3:7] = Rotation.from_euler("z", 0.5 * t[:, None]).as_quat(scalar_first=True)
-    q[:, 7:] = 0.4 * np.sin(2 * np.pi * t[:, None] + np.arange(30) * 0.3)
+    q[:, ROOT_QUAT] = Rotation.from_euler("z", 0.5 * t[:, None]).as_quat(scalar_first=True)
+    q[:, HINGES] = 0.4 * np.sin(2 * np.pi * t[:, None] + np.arange(30) * 0.3)
     return Motion(q, fps, PARAMS)
 
 

@@ -16,7 +16,7 @@ import pytest
 from bodymodel.body import get_body
 from bodymodel.formats.motion_files import save_motion
 from bodymodel.motion import Motion
-from bodymodel.skeleton import HINGE_NAMES
+from bodymodel.skeleton import HINGE_NAMES, HINGE_QPOS
 from hitogata.viewer import (
     KEY_EQUAL,
     KEY_HOME,
@@ -34,8 +34,10 @@ def _motion(n_frames: int) -> Motion:
     q = np.tile(body.standing_qpos(), (n_frames, 1))
     q[:, 0] = 0.5 * t
     for side, phase in (("l", 0.0), ("r", np.pi)):
-        q[:, 7 + HINGE_NAMES.index(f"hip_{side}_y")] = 0.6 * np.sin(2 * np.pi * t + phase)
-        q[:, 7 + HINGE_NAMES.index(f"shoulder_{side}_y")] = -0.6 * np.sin(2 * np.pi * t + phase)
+        q[:, HINGE_QPOS + HINGE_NAMES.index(f"hip_{side}_y")] = 0.6 * np.sin(2 * np.pi * t + phase)
+        q[:, HINGE_QPOS + HINGE_NAMES.index(f"shoulder_{side}_y")] = -0.6 * np.sin(
+            2 * np.pi * t + phase
+        )
     return Motion(q, 30.0)
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from bodymodel.motion import Motion
-from bodymodel.skeleton import HINGE_NAMES, NQ
+from bodymodel.skeleton import HINGE_NAMES, HINGES, NQ
 
 
 def synthetic_walk(
@@ -46,5 +46,5 @@ def synthetic_walk(
     q[:, 4] = -np.sin(yaw / 2) * np.sin(pitch / 2)
     q[:, 5] = np.cos(yaw / 2) * np.sin(pitch / 2)
     q[:, 6] = np.sin(yaw / 2) * np.cos(pitch / 2)
-    q[:, 7:] = hinges
+    q[:, HINGES] = hinges
     return Motion.from_qpos(q, fps)

@@ -7,6 +7,7 @@ import pytest
 
 from bodymodel.errors import InputError
 from bodymodel.motion import Motion
+from bodymodel.skeleton import HINGE_QPOS
 from ica.editing import Gain, Offset, Replace, edit_curves, edit_motion, isolate, smooth_window
 from ica.model import MotionICA
 
@@ -43,7 +44,7 @@ def test_gain_offset_replace_change_only_their_component(ica: MotionICA, walk: M
     )
     np.testing.assert_allclose(d, expect, atol=1e-9)
     # the path and heading are kept from the source
-    np.testing.assert_array_equal(out.qpos[:, :7], walk.qpos[:, :7])
+    np.testing.assert_array_equal(out.qpos[:, :HINGE_QPOS], walk.qpos[:, :HINGE_QPOS])
 
 
 def test_windowed_gain_with_smooth_ramps(ica: MotionICA, walk: Motion) -> None:

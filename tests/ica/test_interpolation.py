@@ -10,6 +10,7 @@ from scipy.spatial.transform import Rotation
 from bodymodel.errors import InputError
 from bodymodel.motion import Motion
 from bodymodel.poses import PoseSet, poses_from_motion
+from bodymodel.skeleton import HINGES, ROOT_POS, ROOT_QUAT
 from ica.interpolation import curve_through, interpolate
 from ica.model import MotionICA
 from ica.priors import choose_beta, condition, fit_priors
@@ -57,13 +58,13 @@ def test_subspace_meets_keyframes_up_to_their_projection(halves) -> None:
     ica, test = halves
     sb = storyboard(test, 20)
     res = interpolate(sb, ica, mode="subspace")
-    proj = ica.residual(sb.qpos[:, 7:])
+    proj = ica.residual(sb.qpos[:, HINGES])
     np.testing.assert_allclose(res.keyframe_error, np.sqrt((proj**2).mean(1)), atol=1e-12)
     assert res.keyframe_error.min() > 1e-4  # the projection error is real
     # every frame lies in the subspace: no residual left
     assert np.abs(ica.residual(res.motion)).max() < 1e-10
     # the component curves are straight lines between the projected keyframes
-    y_key = ica.transform(sb.qpos[:, 7:])
+    y_key = ica.transform(sb.qpos[:, HINGES])
     np.testing.assert_allclose(res.components[sb.frames], y_key, atol=1e-12)
     mid = (sb.frames[0] + sb.frames[1]) // 2
     u = (mid - sb.frames[0]) / (sb.frames[1] - sb.frames[0])
@@ -127,10 +128,12 @@ def test_root_path_and_holding(make_walk) -> None:
     q = res.motion.qpos
     assert res.motion.n_frames == 121
     np.testing.assert_allclose(q[:10], np.broadcast_to(q[10], (10, q.shape[1])), atol=1e-12)
-    np.testing.assert_allclose(q[35, :3], 0.5 * (w.qpos[10, :3] + w.qpos[60, :3]), atol=1e-12)
+    np.testing.assert_allclose(
+        q[35, ROOT_POS], 0.5 * (w.qpos[10, ROOT_POS] + w.qpos[60, ROOT_POS]), atol=1e-12
+    )
     r = Rotation.from_quat(w.qpos[[10, 60], 3:7], scalar_first=True)
     half = r[0] * Rotation.from_rotvec((r[0].inv() * r[1]).as_rotvec() * 0.5)
-    assert (Rotation.from_quat(q[35, 3:7], scalar_first=True).inv() * half).magnitude() < 1e-9
+    assert (Rotation.from_quat(q[35, ROOT_QUAT], scalar_first=True).inv() * half).magnitude() < 1e-9
     np.testing.assert_allclose(curve_through(np.array([0.0, 4.0]), np.array([[0.0], [2.0]]),
                                              np.array([2.0, 9.0]), False)[:, 0], [1.0, 2.0])  # fmt: skip
 
@@ -168,8 +171,8 @@ def test_root_signals_come_from_the_component_space(make_walk) -> None:
     res = interpolate(sb, ica, mode="exact")
     q = res.motion.qpos
     # keyframes met exactly, root included (quaternion up to sign)
-    np.testing.assert_allclose(q[sb.frames, :3], sb.qpos[:, :3], atol=1e-10)
-    dots = np.abs(np.einsum("ij,ij->i", q[sb.frames, 3:7], sb.qpos[:, 3:7]))
+    np.testing.assert_allclose(q[sb.frames, ROOT_POS], sb.qpos[:, ROOT_POS], atol=1e-10)
+    dots = np.abs(np.einsum("ij,ij->i", q[sb.frames, ROOT_QUAT], sb.qpos[:, ROOT_QUAT]))
     np.testing.assert_allclose(dots, 1.0, atol=1e-10)
     # between keyframes the height is the line of the keyframe heights (exact mode)
     np.testing.assert_allclose(q[5, 2], 0.5 * (w.qpos[0, 2] + w.qpos[10, 2]), atol=1e-10)

@@ -10,6 +10,7 @@ from sklearn.decomposition import PCA
 from bodymodel.anthropometry import BodyParams
 from bodymodel.errors import InputError
 from bodymodel.motion import Motion
+from bodymodel.skeleton import ROOT_POS, ROOT_QUAT
 from ica.model import MotionICA, component_count
 from ica.signals import SignalSpec, qpos_to_signals, signals_to_qpos
 
@@ -159,13 +160,13 @@ def test_root_signals_round_trip(walk: Motion) -> None:
     np.testing.assert_allclose(s[:, 30], walk.qpos[:, 2])
     # a base with the heading only and another height: tilt and height come from the signals
     base = np.array(walk.qpos)
-    yaw = Rotation.from_quat(walk.qpos[:, 3:7], scalar_first=True).as_euler("ZYX")[:, 0]
-    base[:, 3:7] = Rotation.from_euler("Z", yaw[:, None]).as_quat(scalar_first=True)
+    yaw = Rotation.from_quat(walk.qpos[:, ROOT_QUAT], scalar_first=True).as_euler("ZYX")[:, 0]
+    base[:, ROOT_QUAT] = Rotation.from_euler("Z", yaw[:, None]).as_quat(scalar_first=True)
     base[:, 2] = 0.0
     q = signals_to_qpos(s, base, spec)
-    np.testing.assert_allclose(q[:, :3], walk.qpos[:, :3], atol=1e-12)
+    np.testing.assert_allclose(q[:, ROOT_POS], walk.qpos[:, ROOT_POS], atol=1e-12)
     np.testing.assert_allclose(
-        np.abs(np.einsum("ij,ij->i", q[:, 3:7], walk.qpos[:, 3:7])), 1, atol=1e-12
+        np.abs(np.einsum("ij,ij->i", q[:, ROOT_QUAT], walk.qpos[:, ROOT_QUAT])), 1, atol=1e-12
     )
     ica = MotionICA.fit(walk, spec=spec)
     assert np.abs(ica.reconstruct(walk).qpos - walk.qpos).max() < 1e-10

@@ -24,7 +24,19 @@ from bodymodel.dynamics.inverse import (
 )
 from bodymodel.errors import InputError
 from bodymodel.motion import Motion
-from bodymodel.skeleton import DOF_NAMES, HINGE_NAMES, LINK_NAMES
+from bodymodel.skeleton import (
+    DOF_NAMES,
+    HINGE_DOF,
+    HINGE_DOFS,
+    HINGE_NAMES,
+    HINGE_QPOS,
+    HINGES,
+    LINK_NAMES,
+    ROOT_ANGULAR,
+    ROOT_LINEAR,
+    ROOT_POS,
+    ROOT_QUAT,
+)
 
 G = 9.81
 TOL = 1e-9
@@ -51,8 +63,8 @@ def analytic_qpos(t: np.ndarray) -> np.ndarray:
     q[:, 2] = 0.9 + 0.05 * np.cos(3.0 * t)
     alpha, beta = np.sin(1.3 * t), 0.5 * np.cos(0.7 * t)
     rot = Rotation.from_euler("z", alpha[:, None]) * Rotation.from_euler("x", beta[:, None])
-    q[:, 3:7] = rot.as_quat(scalar_first=True)
-    q[:, 7:] = AMP * np.sin(OMEGA * t[:, None] + PHASE)
+    q[:, ROOT_QUAT] = rot.as_quat(scalar_first=True)
+    q[:, HINGES] = AMP * np.sin(OMEGA * t[:, None] + PHASE)
     return q
 
 
@@ -71,8 +83,8 @@ def analytic_rates(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     a[:, 3] = ddbe
     a[:, 4] = ddal * np.sin(be) + dal * dbe * np.cos(be)
     a[:, 5] = ddal * np.cos(be) - dal * dbe * np.sin(be)
-    v[:, 6:] = AMP * OMEGA * np.cos(OMEGA * t[:, None] + PHASE)
-    a[:, 6:] = -AMP * OMEGA**2 * np.sin(OMEGA * t[:, None] + PHASE)
+    v[:, HINGE_DOFS] = AMP * OMEGA * np.cos(OMEGA * t[:, None] + PHASE)
+    a[:, HINGE_DOFS] = -AMP * OMEGA**2 * np.sin(OMEGA * t[:, None] + PHASE)
     return v, a
 
 
@@ -87,9 +99,16 @@ def test_differences_match_analytic_rates_to_second_order() -> None:
         v, a = analytic_rates(t[1:-1])
         ev, ea = np.abs(d.qvel - v), np.abs(d.qacc - a)
         # the sine's truncation error of eqs 11-12: A w^3 H^2 / 6 and A w^4 H^2 / 12
-        assert (ev[:, 6:] <= AMP * OMEGA**3 * h**2 / 6 * (1 + 1e-6) + 1e-12).all()
-        assert (ea[:, 6:] <= AMP * OMEGA**4 * h**2 / 12 * (1 + 1e-6) + 1e-9).all()
-        errors.append((ev[:, 3:6].max(), ea[:, 3:6].max(), ev[:, :3].max(), ea[:, :3].max()))
+        assert (ev[:, HINGE_DOFS] <= AMP * OMEGA**3 * h**2 / 6 * (1 + 1e-6) + 1e-12).all()
+        assert (ea[:, HINGE_DOFS] <= AMP * OMEGA**4 * h**2 / 12 * (1 + 1e-6) + 1e-9).all()
+        errors.append(
+            (
+                ev[:, ROOT_ANGULAR].max(),
+                ea[:, ROOT_ANGULAR].max(),
+                ev[:, ROOT_LINEAR].max(),
+                ea[:, ROOT_LINEAR].max(),
+            )
+        )
     # O(H^2): halving H divides every error by about 4, the pelvis' rotation included
     ratios = np.array(errors[0]) / np.array(errors[1])
     assert ((ratios > 3.6) & (ratios < 4.4)).all(), ratios
@@ -104,11 +123,13 @@ def test_constant_rate_rotation_is_exact_in_the_body_frame() -> None:
     axis = np.array([0.3, -0.5, 0.8]) / np.linalg.norm([0.3, -0.5, 0.8])
     r0 = Rotation.from_euler("xyz", [0.4, -1.0, 2.0])
     q = np.zeros((len(t), 37))
-    q[:, 3:7] = (Rotation.from_rotvec(rate * t[:, None] * axis) * r0).as_quat(scalar_first=True)
+    q[:, ROOT_QUAT] = (Rotation.from_rotvec(rate * t[:, None] * axis) * r0).as_quat(
+        scalar_first=True
+    )
     d = central_differences(q, fps)
-    np.testing.assert_allclose(d.qvel[:, 3:6], np.tile(r0.inv().apply(axis) * rate, (38, 1)),
+    np.testing.assert_allclose(d.qvel[:, ROOT_ANGULAR], np.tile(r0.inv().apply(axis) * rate, (38, 1)),
                                atol=1e-12)  # fmt: skip
-    np.testing.assert_allclose(d.qacc[:, 3:6], 0.0, atol=1e-9)
+    np.testing.assert_allclose(d.qacc[:, ROOT_ANGULAR], 0.0, atol=1e-9)
 
 
 def test_hinge_differences_agree_with_mj_differentiate_pos() -> None:
@@ -119,8 +140,8 @@ def test_hinge_differences_agree_with_mj_differentiate_pos() -> None:
     ref = np.empty(36)
     for i, f in enumerate(d.frames):
         mujoco.mj_differentiatePos(body.model, ref, 2.0 / fps, q[f - 1], q[f + 1])
-        np.testing.assert_allclose(d.qvel[i, 6:], ref[6:], rtol=0, atol=1e-12)
-        np.testing.assert_allclose(d.qvel[i, :3], ref[:3], rtol=0, atol=1e-12)
+        np.testing.assert_allclose(d.qvel[i, HINGE_DOFS], ref[HINGE_DOFS], rtol=0, atol=1e-12)
+        np.testing.assert_allclose(d.qvel[i, ROOT_LINEAR], ref[ROOT_LINEAR], rtol=0, atol=1e-12)
 
 
 def test_differences_need_three_frames() -> None:
@@ -161,7 +182,7 @@ def test_standing_still(fixed_base: bool) -> None:
     for side in "lr":
         expected[HINGE_NAMES.index(f"knee_{side}_y")] = knee
         expected[HINGE_NAMES.index(f"hip_{side}_y")] = knee
-    np.testing.assert_allclose(tau[:, 6:], np.tile(expected, (3, 1)), atol=TOL)
+    np.testing.assert_allclose(tau[:, HINGE_DOFS], np.tile(expected, (3, 1)), atol=TOL)
     # root moment: the body's weight acting at its centre of mass, about the pelvis origin
     g = anth.geometry(params)
     origin = {"pelvis": np.zeros(3), "torso": np.array([0, 0, g.pelvis]),
@@ -186,9 +207,9 @@ def test_horizontal_arm_holds_its_weight(yaw: float) -> None:
     params = BodyParams(1.6, 55.0, "female")
     body = get_body(params)
     q = body.standing_qpos()
-    q[3:7] = Rotation.from_euler("z", yaw).as_quat(scalar_first=True)
-    q[7 + HINGE_NAMES.index("shoulder_l_x")] = np.pi / 2
-    q[7 + HINGE_NAMES.index("shoulder_r_x")] = -np.pi / 2
+    q[ROOT_QUAT] = Rotation.from_euler("z", yaw).as_quat(scalar_first=True)
+    q[HINGE_QPOS + HINGE_NAMES.index("shoulder_l_x")] = np.pi / 2
+    q[HINGE_QPOS + HINGE_NAMES.index("shoulder_r_x")] = -np.pi / 2
     inert = anth.link_inertias(params)
     g = anth.geometry(params)
     upper, fore = inert["upper_arm_l"], inert["forearm_l"]
@@ -210,7 +231,7 @@ def moving_motion(root_path) -> Motion:
     fps = 30.0
     t = np.arange(30) / fps
     q = analytic_qpos(t)
-    q[:, 0:3] = root_path(t)
+    q[:, ROOT_POS] = root_path(t)
     return Motion(q, fps)
 
 
@@ -243,7 +264,7 @@ def test_inverse_model_is_constraint_free_and_passive_free() -> None:
     rng = np.random.default_rng(1)
     q = body.standing_qpos()
     q[2] = 0.1  # feet through the floor, joints past their limits
-    q[7:] = 3.0
+    q[HINGES] = 3.0
     data.qpos[:], data.qvel[:], data.qacc[:] = q, rng.normal(size=36), rng.normal(size=36)
     mujoco.mj_inverse(model, data)
     assert np.all(data.qfrc_passive == 0.0) and np.all(data.qfrc_constraint == 0.0)
@@ -265,7 +286,7 @@ def test_link_sums_of_eq_13() -> None:
     k = LINK_NAMES.index("forearm_r")
     elbow_r = [hinge(f"elbow_r_{a}") for a in "xyz"]
     np.testing.assert_allclose(sq[:, k], (tau[:, elbow_r] ** 2).sum(axis=1), rtol=1e-15)
-    np.testing.assert_allclose(sq[:, 0], (tau[:, :6] ** 2).sum(axis=1), rtol=1e-15)
+    np.testing.assert_allclose(sq[:, 0], (tau[:, :HINGE_DOF] ** 2).sum(axis=1), rtol=1e-15)
     np.testing.assert_allclose(link_torque_norms(tau), np.sqrt(sq), rtol=1e-15)
     np.testing.assert_allclose(tau_k(torques), sq.sum(axis=0), rtol=1e-15)
     assert sum(s.stop - s.start for s in LINK_DOFS) == 36

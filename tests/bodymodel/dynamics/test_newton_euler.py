@@ -14,7 +14,7 @@ from bodymodel.body import Body, get_body
 from bodymodel.dynamics.inverse import inverse_dynamics, inverse_dynamics_states, inverse_model
 from bodymodel.dynamics.newton_euler import NELink, _HingeTurn, branch_model
 from bodymodel.ranges import joint_range_deg
-from bodymodel.skeleton import HINGE_NAMES, LINK_NAMES
+from bodymodel.skeleton import HINGE_DOF, HINGE_NAMES, HINGES, LINK_NAMES, ROOT_POS, ROOT_QUAT
 
 TOL = 1e-9  # N m (N for the root's force)
 DATA = Path(__file__).resolve().parents[2] / "data" / "motions"
@@ -25,10 +25,10 @@ def random_states(n: int, seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray
     and accelerations of the size a fast human motion reaches (and more)."""
     rng = np.random.default_rng(seed)
     qpos = np.empty((n, 37))
-    qpos[:, 0:3] = rng.uniform(-3.0, 3.0, (n, 3))
-    qpos[:, 3:7] = Rotation.random(n, random_state=rng).as_quat(scalar_first=True)
+    qpos[:, ROOT_POS] = rng.uniform(-3.0, 3.0, (n, 3))
+    qpos[:, ROOT_QUAT] = Rotation.random(n, random_state=rng).as_quat(scalar_first=True)
     lo, hi = np.deg2rad(np.array([joint_range_deg(h) for h in HINGE_NAMES])).T
-    qpos[:, 7:] = rng.uniform(lo - 1.0, hi + 1.0, (n, 30))
+    qpos[:, HINGES] = rng.uniform(lo - 1.0, hi + 1.0, (n, 30))
     qvel = rng.normal(0.0, 3.0, (n, 36))
     qacc = rng.normal(0.0, 30.0, (n, 36))
     return qpos, qvel, qacc
@@ -57,8 +57,8 @@ def test_newton_euler_equals_mj_inverse_on_random_states(params, fixed_base) -> 
     ne = inverse_dynamics_states(body, qpos, qvel, qacc, fixed_base, "newton-euler")
     ref_vel, ref_acc = qvel.copy(), qacc.copy()
     if fixed_base:
-        ref_vel[:, :6] = 0.0
-        ref_acc[:, :6] = 0.0
+        ref_vel[:, :HINGE_DOF] = 0.0
+        ref_acc[:, :HINGE_DOF] = 0.0
     ref = mj_inverse_loop(body, qpos, ref_vel, ref_acc)
     assert np.abs(ref).max() > 100.0  # the states are not trivially small
     assert np.abs(ne - ref).max() <= TOL
@@ -121,7 +121,8 @@ def _clips() -> list[tuple[str, dict]]:
 @pytest.mark.parametrize("name, options", _clips(), ids=[c[0] for c in _clips()])
 def test_newton_euler_equals_mj_inverse_on_imported_clips(name: str, options: dict) -> None:
     retarget = pytest.importorskip(
-        "bodymodel.formats.retarget", reason="bodymodel.formats.retarget (the mocap importer) does not exist yet"
+        "bodymodel.formats.retarget",
+        reason="bodymodel.formats.retarget (the mocap importer) does not exist yet",
     )
     motion = retarget.import_motion(DATA / name, **options).motion
     body = get_body(motion.body)

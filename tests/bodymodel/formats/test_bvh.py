@@ -17,7 +17,7 @@ from bodymodel.formats.bvh import bvh_text, parse_bvh_text, read_bvh, save_bvh, 
 from bodymodel.formats.retarget import import_motion
 from bodymodel.formats.source_skeleton import Y_UP_TO_Z_UP
 from bodymodel.motion import Motion
-from bodymodel.skeleton import LINK_NAMES, NQ
+from bodymodel.skeleton import HINGES, LINK_NAMES, NQ, ROOT_POS, ROOT_QUAT
 
 DATA = Path(__file__).resolve().parents[2] / "data" / "motions"
 A = Y_UP_TO_Z_UP
@@ -145,10 +145,10 @@ def test_export_round_trip(tmp_path: Path, imported: Motion) -> None:
     assert back.map_name == "hitogata"
     q0, q1 = imported.qpos, back.motion.qpos
     assert q1.shape == q0.shape and back.motion.fps == pytest.approx(imported.fps, rel=1e-9)
-    assert np.abs(q1[:, 7:] - q0[:, 7:]).max() < 1e-6  # rad
-    assert np.abs(q1[:, 0:3] - q0[:, 0:3]).max() < 1e-6  # m
+    assert np.abs(q1[:, HINGES] - q0[:, HINGES]).max() < 1e-6  # rad
+    assert np.abs(q1[:, ROOT_POS] - q0[:, ROOT_POS]).max() < 1e-6  # m
     # same orientation (the quaternion's sign may differ)
-    dots = np.abs(np.einsum("ij,ij->i", q1[:, 3:7], q0[:, 3:7]))
+    dots = np.abs(np.einsum("ij,ij->i", q1[:, ROOT_QUAT], q0[:, ROOT_QUAT]))
     assert np.all(dots > 1 - 1e-12)
 
 

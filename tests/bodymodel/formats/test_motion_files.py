@@ -17,18 +17,18 @@ from bodymodel.formats.motion_files import (
     save_motion,
 )
 from bodymodel.motion import Motion
-from bodymodel.skeleton import HINGE_NAMES, NQ, QPOS_NAMES
+from bodymodel.skeleton import HINGE_NAMES, HINGES, NQ, QPOS_NAMES, ROOT_POS, ROOT_QUAT
 
 
 def _motion(n: int = 12, seed: int = 1) -> Motion:
     rng = np.random.default_rng(seed)
     q = np.zeros((n, NQ))
-    q[:, 0:3] = rng.normal(size=(n, 3)) * [0.5, 0.5, 0.05] + [0, 0, 0.9]
+    q[:, ROOT_POS] = rng.normal(size=(n, 3)) * [0.5, 0.5, 0.05] + [0, 0, 0.9]
     # pitch kept inside (-90, 90) deg so that the CSV's yaw-pitch-roll is unique
-    q[:, 3:7] = Rotation.from_euler("ZYX", rng.uniform(-1.2, 1.2, size=(n, 3))).as_quat(
+    q[:, ROOT_QUAT] = Rotation.from_euler("ZYX", rng.uniform(-1.2, 1.2, size=(n, 3))).as_quat(
         scalar_first=True
     )
-    q[:, 7:] = rng.uniform(-1.0, 1.0, size=(n, 30))
+    q[:, HINGES] = rng.uniform(-1.0, 1.0, size=(n, 30))
     return Motion.from_qpos(q, 24.0, BodyParams(1.62, 55.0, "female"))
 
 
