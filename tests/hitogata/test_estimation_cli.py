@@ -3,12 +3,9 @@
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 
 import pytest
-
-os.environ.setdefault("MUJOCO_GL", "egl")
 
 from bodymodel.camera.pinhole import Camera
 from bodymodel.formats.motion_files import save_motion

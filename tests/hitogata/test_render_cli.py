@@ -3,13 +3,9 @@
 from __future__ import annotations
 
 import json
-import os
-from dataclasses import replace
-
-os.environ.setdefault("MUJOCO_GL", "egl")
-
 import subprocess
 import sys
+from dataclasses import replace
 
 import imageio.v3 as iio
 import numpy as np

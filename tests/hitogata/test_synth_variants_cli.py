@@ -4,13 +4,10 @@ procedural motions, and its one-line errors."""
 from __future__ import annotations
 
 import argparse
-import os
 from pathlib import Path
 
 import numpy as np
 import pytest
-
-os.environ.setdefault("MUJOCO_GL", "egl")
 
 from bodymodel.camera.pinhole import Camera
 from bodymodel.fileio import load_npz
