@@ -6,47 +6,20 @@ the traceback instead.
 
 from __future__ import annotations
 
-import argparse
 import importlib
 import os
 import pkgutil
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 
 import hitogata.commands
 from bodymodel.errors import HitogataError
 from hitogata import __version__
-
-
-class ArgumentParser(argparse.ArgumentParser):
-    """argparse with one-line errors (exit 2) instead of a usage block."""
-
-    def error(self, message: str) -> None:  # type: ignore[override]
-        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
-
-
-def add_command(
-    subparsers: argparse._SubParsersAction,
-    name: str,
-    help: str,
-    example: str,
-    run: Callable[[argparse.Namespace], int | None] | None = None,
-) -> argparse.ArgumentParser:
-    """Add a verb with a description, an example in its ``--help`` and ``--debug``."""
-    parser = subparsers.add_parser(
-        name,
-        help=help,
-        description=help,
-        epilog=f"example:\n  {example}",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
-    parser.add_argument("--debug", action="store_true", help="show tracebacks of errors")
-    if run is not None:
-        parser.set_defaults(run=run)
-    return parser
+from hitogata.cli_util import ArgumentParser
 
 
 def build_parser() -> ArgumentParser:
+    """The ``hitogata`` parser, with one sub-command per module of :mod:`hitogata.commands`."""
     parser = ArgumentParser(
         prog="hitogata",
         description="Video of a person to editable 3D motion of a 30-DOF body, on MuJoCo.",

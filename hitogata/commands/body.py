@@ -7,10 +7,10 @@ import argparse
 from bodymodel.anthropometry import BodyParams, geometry
 from bodymodel.builder import body_xml
 from bodymodel.fileio import check_output_path, write_text
-from hitogata.cli import add_command
+from hitogata.cli_util import Subparsers, add_command, refuse_overwrite
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: Subparsers) -> None:
     p = add_command(sub, "body", "write the MJCF model of a body (floor, lights, 30 hinges)",
                     "hitogata body --out body.xml --height 1.62 --mass 55 --sex female", run)  # fmt: skip
     p.add_argument("--out", required=True, help="output .xml file")
@@ -22,7 +22,6 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from hitogata.cli_util import refuse_overwrite
 
     params = BodyParams(args.height, args.mass, args.sex)
     path = check_output_path(args.out, (".xml",))

@@ -5,10 +5,10 @@ from __future__ import annotations
 import argparse
 
 from bodymodel.fileio import check_output_path
-from hitogata.cli import add_command
+from hitogata.cli_util import Subparsers, add_command, refuse_overwrite
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: Subparsers) -> None:
     p = add_command(
         sub, "camera",
         "a camera file from a calibration: OpenCV/Pose2Sim/Sports2D TOML or OpenCV YAML "
@@ -30,7 +30,6 @@ def run(args: argparse.Namespace) -> int:
     from bodymodel.camera.calibration import pick_camera, read_calibration
     from bodymodel.camera.pinhole import camera_attitude
     from bodymodel.errors import InputError
-    from hitogata.cli_util import refuse_overwrite
 
     out = check_output_path(args.out, (".json",))
     refuse_overwrite(out, args.force)

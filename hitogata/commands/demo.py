@@ -5,10 +5,10 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from hitogata.cli import add_command
+from hitogata.cli_util import Subparsers, add_command
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: Subparsers) -> None:
     p = add_command(sub, "demo", "run the whole pipeline on the bundled sample data",
                     "hitogata demo --out demo_out", run)  # fmt: skip
     p.add_argument("--out", default="demo_out", help="output folder (default demo_out)")

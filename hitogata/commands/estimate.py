@@ -6,10 +6,10 @@ import argparse
 import json
 
 from bodymodel.errors import InputError
-from hitogata.cli import add_command
+from hitogata.cli_util import Subparsers, add_command, refuse_overwrite
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: Subparsers) -> None:
     from estimation.refine import OPTIMIZERS, EstimateSettings
 
     d = EstimateSettings()
@@ -114,7 +114,6 @@ def run(args: argparse.Namespace) -> int:
     from estimation.acquisition.frames import read_frames
     from estimation.acquisition.keyframes import local_frames
     from estimation.refine import EstimateSettings, estimate_motion
-    from hitogata.cli_util import refuse_overwrite
 
     out = check_output_path(args.out, (".npz",))
     refuse_overwrite(out, args.force)

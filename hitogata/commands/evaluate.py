@@ -5,10 +5,10 @@ from __future__ import annotations
 import argparse
 import json
 
-from hitogata.cli import add_command
+from hitogata.cli_util import Subparsers, add_command
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: Subparsers) -> None:
     p = add_command(
         sub,
         "evaluate",

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import argparse
 
-from hitogata.cli import add_command
+from hitogata.cli_util import Subparsers, add_command, refuse_overwrite
 
 SUFFIXES = (".bvh", ".csv", ".npz", ".json", ".xml")
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: Subparsers) -> None:
     p = add_command(
         sub,
         "export",
@@ -27,7 +27,6 @@ def run(args: argparse.Namespace) -> int:
     from bodymodel.fileio import check_output_path
     from bodymodel.formats.exports import save_motion_json, save_motion_mjcf
     from bodymodel.formats.motion_files import load_motion, save_motion
-    from hitogata.cli_util import refuse_overwrite
 
     out = check_output_path(args.out, SUFFIXES)
     refuse_overwrite(out, args.force)

@@ -7,12 +7,12 @@ import re
 from pathlib import Path
 
 from bodymodel.errors import InputError
-from hitogata.cli import ArgumentParser, add_command
+from hitogata.cli_util import ArgumentParser, Subparsers, add_command, refuse_overwrite
 
 MOTION_SUFFIXES = (".npz", ".csv")
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: Subparsers) -> None:
     p = add_command(sub, "ica", "independent components of motions: fit, plot, edit, isolate",
                     "hitogata ica fit walk.npz --out walk_ica.npz")  # fmt: skip
     verbs = p.add_subparsers(dest="ica_command", metavar="VERB", parser_class=ArgumentParser)
@@ -82,7 +82,6 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def _out(path: str, force: bool, suffixes: tuple[str, ...]) -> Path:
     from bodymodel.fileio import check_output_path
-    from hitogata.cli_util import refuse_overwrite
 
     p = check_output_path(path, suffixes)
     refuse_overwrite(p, force)

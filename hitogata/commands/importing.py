@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import argparse
 
-from hitogata.cli import add_command
+from hitogata.cli_util import Subparsers, add_command, refuse_overwrite
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: Subparsers) -> None:
     p = add_command(
         sub,
         "import",
@@ -46,7 +46,6 @@ def run(args: argparse.Namespace) -> int:
     from bodymodel.fileio import check_output_path
     from bodymodel.formats.motion_files import save_motion
     from bodymodel.formats.retarget import import_motion
-    from hitogata.cli_util import refuse_overwrite
 
     out = check_output_path(args.out, (".npz", ".csv", ".bvh"))
     refuse_overwrite(out, args.force)

@@ -6,10 +6,10 @@ import argparse
 
 import numpy as np
 
-from hitogata.cli import add_command
+from hitogata.cli_util import Subparsers, add_command
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: Subparsers) -> None:
     p = add_command(
         sub,
         "info",

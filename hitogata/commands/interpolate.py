@@ -7,10 +7,10 @@ import argparse
 import numpy as np
 
 from bodymodel.errors import InputError
-from hitogata.cli import add_command
+from hitogata.cli_util import Subparsers, add_command, refuse_overwrite
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: Subparsers) -> None:
     p = add_command(
         sub, "interpolate",
         "in-between a storyboard of keyframe poses: in the ICA's component space (subspace, "
@@ -40,7 +40,6 @@ def run(args: argparse.Namespace) -> int:
     from bodymodel.fileio import check_output_path
     from bodymodel.formats.motion_files import save_motion
     from bodymodel.poses import load_poses
-    from hitogata.cli_util import refuse_overwrite
     from ica.interpolation import interpolate
     from ica.model import MotionICA
 

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import argparse
 
-from hitogata.cli import add_command
+from hitogata.cli_util import Subparsers, add_command, refuse_overwrite
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: Subparsers) -> None:
     p = add_command(
         sub, "keyframes",
         "fit the 30-DOF body to the 2D landmarks at chosen frames and write them as a "
@@ -57,7 +57,6 @@ def run(args: argparse.Namespace) -> int:
     from bodymodel.poses import save_poses
     from estimation.realvideo.landmarks import load_landmarks
     from estimation.realvideo.pipeline import FLOOR, KeyframeChoice, keyframes_from_landmarks
-    from hitogata.cli_util import refuse_overwrite
 
     stature: float | str = FLOOR
     if args.height.strip().lower() != FLOOR:

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import argparse
 
-from hitogata.cli import add_command
+from hitogata.cli_util import Subparsers, add_command, refuse_overwrite
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: Subparsers) -> None:
     p = add_command(
         sub,
         "landmarks",
@@ -36,7 +36,6 @@ def run(args: argparse.Namespace) -> int:
     from bodymodel.fileio import check_output_path
     from estimation.realvideo.landmarks import extract_landmarks, save_landmarks
     from estimation.realvideo.people import format_ranges, missing_ranges, parse_person
-    from hitogata.cli_util import refuse_overwrite
 
     out = check_output_path(args.out, (".npz",))
     refuse_overwrite(out, args.force)

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import argparse
 
-from hitogata.cli import add_command
+from hitogata.cli_util import Subparsers, add_command, refuse_overwrite
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: Subparsers) -> None:
     p = add_command(sub, "plot", "plot a motion's joint angles over time (deg, one panel per joint)",
                     "hitogata plot walk.npz --out walk_angles.png", run)  # fmt: skip
     p.add_argument("motion", help="motion file (.npz, .csv, .bvh, .amc)")
@@ -19,7 +19,6 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from bodymodel.fileio import check_output_path
     from bodymodel.formats.motion_files import load_motion
-    from hitogata.cli_util import refuse_overwrite
     from hitogata.plots import PLOT_SUFFIXES, plot_joint_angles
 
     path = check_output_path(args.out, PLOT_SUFFIXES)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from hitogata.cli import add_command
+from hitogata.cli_util import Subparsers, add_command
 
 _EXAMPLE = (
     "hitogata render walk.npz --out walk.mp4 --azimuth 90 --elevation 10 --follow\n"
@@ -13,7 +13,7 @@ _EXAMPLE = (
 )
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: Subparsers) -> None:
     p = add_command(sub, "render", "render a motion to a video (H.264 MP4, GIF or PNG frames)",
                     _EXAMPLE, run)  # fmt: skip
     p.add_argument("motion", help="motion file (.npz, .csv, .bvh, .amc)")

@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from bodymodel.errors import InputError
-from hitogata.cli import add_command
+from hitogata.cli_util import Subparsers, add_command, refuse_overwrite
 
 if TYPE_CHECKING:
     from bodymodel.motion import Motion
@@ -19,7 +19,7 @@ VIEW_NAMES = ("three-quarter", "front", "side", "back", "high")
 LIGHTINGS = ("lit", "flat", "directional")
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: Subparsers) -> None:
     p = add_command(
         sub,
         "synth",
@@ -115,7 +115,6 @@ def run(args: argparse.Namespace) -> int:
     from bodymodel.camera.pinhole import Camera
     from bodymodel.variants import mirror, retime, reverse
     from estimation.synthetic.synth import framing_camera, synthesise
-    from hitogata.cli_util import refuse_overwrite
 
     if args.every < 1:
         raise InputError(f"--every must be at least 1, got {args.every}")

@@ -6,12 +6,12 @@ import argparse
 
 import numpy as np
 
-from hitogata.cli import add_command
+from hitogata.cli_util import Subparsers, add_command, refuse_overwrite
 
 _EXAMPLE = "hitogata torques walk.npz --out walk_torques.csv --fixed-base --check"
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: Subparsers) -> None:
     p = add_command(
         sub,
         "torques",
@@ -38,7 +38,6 @@ def run(args: argparse.Namespace) -> int:
     from bodymodel.fileio import check_output_path, require_file
     from bodymodel.formats.motion_files import load_motion
     from bodymodel.skeleton import HINGE_DOF, JOINT_NAMES, hinge_slice
-    from hitogata.cli_util import refuse_overwrite
 
     out = check_output_path(args.out, (".csv", ".npz"))
     refuse_overwrite(out, args.force)
