@@ -9,11 +9,10 @@ The OpenGL backend follows ``MUJOCO_GL`` (default ``egl``: headless, Mesa or a G
 ``import mujoco`` reads that variable once, so this module picks the context class
 itself rather than trusting what was chosen at import time.
 
-Costs on the CPU renderer (llvmpipe), measured by ``benchmarks/render.py``: shadows,
-reflections and MSAA make an RGB frame 3-5x dearer, so ``fast=True`` turns them off, and
-the normal mode uses a 1024 shadow map rather than MuJoCo's 4096 (2x cheaper, hardly
-visible at video sizes). The offscreen buffer is sized to the camera, not to the
-model's 1920x1080, because clearing and resolving the whole buffer cost as much again.
+``fast=True`` turns off shadows, reflections and MSAA (together 3-5x the cost of an RGB
+frame on the CPU renderer, llvmpipe); the normal mode uses a 1024 shadow map, not
+MuJoCo's 4096; the offscreen buffer is sized to the camera, not to the model's 1920x1080
+(costs measured by ``benchmarks/render.py``).
 """
 
 from __future__ import annotations

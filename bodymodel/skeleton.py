@@ -1,4 +1,4 @@
-"""The fixed skeleton table of the patent's 30-DOF cylinder body (METHOD.md, Fig. 2).
+"""The fixed skeleton table of the patent's 30-DOF cylinder body (【0008】, Fig. 2, docs/method.md).
 
 Eleven links, ten 3-DOF joints (three hinges each, about the link's own x, y, z axes in
 that order) and a free joint ``root`` on the pelvis. At zero angles every link frame is

@@ -21,9 +21,9 @@ from bodymodel.camera.pinhole import Camera
 from bodymodel.formats.retarget import import_motion
 from bodymodel.poses import load_poses
 from bodymodel.video import VideoReader
-from estimation.evaluate import evaluate_qpos
+from estimation import evaluate_qpos
 from estimation.refine import EstimateSettings, estimate_motion
-from estimation.synthetic.synth import synthesise
+from estimation.synthetic import synthesise
 
 data = Path(__file__).resolve().parent.parent / "tests" / "data" / "motions"
 out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(tempfile.mkdtemp(prefix="hitogata_"))

@@ -14,7 +14,7 @@ The prior of component i is a Gaussian process with two parts:
 
 The Wiener part's rate beta_i is the "how much do I know" dial: beta -> infinity gives
 straight lines, beta = 0 the stationary GP alone (which sags back to the mean between
-keyframes far apart compared with l_i: the failure METHOD.md describes). beta_i is
+keyframes far apart compared with l_i, which no in-between should do). beta_i is
 chosen per component and per keyframe spacing by cross-validation on the training
 curve itself: keyframes every ``gap`` frames are laid on it at two phases, and the beta
 of a small grid (lines included) whose in-between is closest to the held-out frames

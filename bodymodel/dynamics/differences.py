@@ -1,6 +1,6 @@
 """Joint velocities and accelerations of a motion by central differences (eqs 11-12).
 
-METHOD.md 【0013】: with the frame interval H (s),
+【0013】 (docs/method.md): with the frame interval H (s),
 
     q'_f  = (q_{f+1} - q_{f-1}) / 2H,
     q''_f = (q_{f+1} - 2 q_f + q_{f-1}) / H^2,

@@ -1,4 +1,4 @@
-"""The patent's branch Newton-Euler inverse dynamics, written by hand (METHOD.md, eqs 1-9).
+"""The patent's branch Newton-Euler inverse dynamics, written by hand (【0009】-【0010】, eqs 1-9).
 
 The body is a tree robot with the pelvis as its base link (【0008】). Following 【0009】
 it is cut into s serial chains, the *branches*: a branch runs from a link along the first
@@ -65,7 +65,7 @@ axes (N m), the order and frames of MuJoCo's free-joint dofs. Together they are
 tau = M(q) q'' + h(q, q') + g(q) of eq 9.
 
 Every quantity is an array over frames ((T, 3) vectors; a hinge's R_i is applied from
-per-frame cos q_i and sin q_i, see :class:`_HingeTurn`); the Python loops run over the
+per-frame cos q_i and sin q_i, see :class:`HingeTurn`); the Python loops run over the
 31 links only. Checked against ``mj_inverse`` to 1e-9 N m (tests/bodymodel/
 test_newton_euler.py; the differences seen are about 1e-11 on states with torques of
 thousands of N m).
@@ -133,7 +133,7 @@ class NELink:
 
 @dataclass(frozen=True)
 class Branch:
-    """A serial chain of the tree (METHOD.md steps 2-5).
+    """A serial chain of the tree, one of the branches of 【0009】 (docs/method.md).
 
     Attributes:
         number: k, 1 .. s; a branch's parent always has a smaller number.
@@ -206,15 +206,35 @@ def branch_model(model: mujoco.MjModel) -> BranchModel:
     Raises:
         InputError: for a model outside that form.
     """
+    base = _check_tree(model)
+    children: dict[int, list[int]] = {b: [] for b in range(model.nbody)}
+    for b in range(1, model.nbody):
+        children[int(model.body_parentid[b])].append(b)
+    return BranchModel(
+        base=model.body(base).name,
+        base_mass=float(model.body_mass[base]),
+        base_com=np.array(model.body_ipos[base]),
+        base_inertia=_body_inertia(model, base),
+        branches=_branches(model, base, children),
+        gravity=np.array(model.opt.gravity, dtype=float),
+        nq=int(model.nq),
+        nv=int(model.nv),
+    )
+
+
+def _check_tree(model: mujoco.MjModel) -> int:
+    """The base body (the one with the free joint), after checking the model's form.
+
+    Raises:
+        InputError: no or several free joints, a free joint deeper than the world's
+            child, a joint that is not a hinge, or a hinge off its body's origin.
+    """
     free = [j for j in range(model.njnt) if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE]
     if len(free) != 1:
         raise InputError("the Newton-Euler model needs exactly one free joint (the root)")
     base = int(model.jnt_bodyid[free[0]])
     if model.body_parentid[base] != 0:
         raise InputError("the free joint must be on a child of the world body")
-    children: dict[int, list[int]] = {b: [] for b in range(model.nbody)}
-    for b in range(1, model.nbody):
-        children[int(model.body_parentid[b])].append(b)
     for j in range(model.njnt):
         if j == free[0]:
             continue
@@ -222,33 +242,44 @@ def branch_model(model: mujoco.MjModel) -> BranchModel:
             raise InputError(f"joint {model.joint(j).name!r} is not a hinge")
         if np.any(model.jnt_pos[j] != 0.0):
             raise InputError(f"hinge {model.joint(j).name!r} is not at its body's origin")
+    return base
 
-    def hinge_links(b: int, first_pos: np.ndarray, first_rot: np.ndarray) -> list[NELink]:
-        """The links of one body: one per hinge, the body's mass on the last one."""
-        jids = list(range(model.body_jntadr[b], model.body_jntadr[b] + model.body_jntnum[b]))
-        if not jids:
-            raise InputError(
-                f"body {model.body(b).name!r} has no hinge (welded bodies are not supported)"
-            )
-        out = []
-        for n, j in enumerate(jids):
-            last = n == len(jids) - 1
-            out.append(
-                NELink(
-                    hinge=model.joint(j).name,
-                    qpos_adr=int(model.jnt_qposadr[j]),
-                    dof=int(model.jnt_dofadr[j]),
-                    axis=np.array(model.jnt_axis[j], dtype=float),
-                    rot0=first_rot if n == 0 else np.eye(3),
-                    pos=first_pos if n == 0 else np.zeros(3),
-                    mass=float(model.body_mass[b]) if last else 0.0,
-                    com=np.array(model.body_ipos[b]) if last else np.zeros(3),
-                    inertia=_body_inertia(model, b) if last else np.zeros((3, 3)),
-                    segment=model.body(b).name if last else "",
-                )
-            )
-        return out
 
+def _hinge_links(
+    model: mujoco.MjModel, b: int, first_pos: np.ndarray, first_rot: np.ndarray
+) -> list[NELink]:
+    """The links of one body: one per hinge, the body's mass on the last one; the first
+    carries the body's placement (``first_pos`` m, ``first_rot`` (3, 3)) in its parent."""
+    jids = list(range(model.body_jntadr[b], model.body_jntadr[b] + model.body_jntnum[b]))
+    if not jids:
+        raise InputError(
+            f"body {model.body(b).name!r} has no hinge (welded bodies are not supported)"
+        )
+    out = []
+    for n, j in enumerate(jids):
+        last = n == len(jids) - 1
+        out.append(
+            NELink(
+                hinge=model.joint(j).name,
+                qpos_adr=int(model.jnt_qposadr[j]),
+                dof=int(model.jnt_dofadr[j]),
+                axis=np.array(model.jnt_axis[j], dtype=float),
+                rot0=first_rot if n == 0 else np.eye(3),
+                pos=first_pos if n == 0 else np.zeros(3),
+                mass=float(model.body_mass[b]) if last else 0.0,
+                com=np.array(model.body_ipos[b]) if last else np.zeros(3),
+                inertia=_body_inertia(model, b) if last else np.zeros((3, 3)),
+                segment=model.body(b).name if last else "",
+            )
+        )
+    return out
+
+
+def _branches(
+    model: mujoco.MjModel, base: int, children: dict[int, list[int]]
+) -> tuple[Branch, ...]:
+    """The tree cut into branches (【0009】): the first child of a body continues its
+    branch, every other child starts a new one, numbered in the order they appear."""
     branches: list[Branch] = []
     # (cob, col, first body) of the branches still to build, in the order they appear
     pending: list[tuple[int, int, int]] = [(0, 0, base)]
@@ -262,7 +293,7 @@ def branch_model(model: mujoco.MjModel) -> BranchModel:
         else:
             # B^k carries the child body's fixed placement, so its first hinge is at p = 0
             b_rot, b_pos = quat_to_matrix(model.body_quat[start]), np.array(model.body_pos[start])
-            links += hinge_links(start, np.zeros(3), np.eye(3))
+            links += _hinge_links(model, start, np.zeros(3), np.eye(3))
         body = start
         while True:
             # the first child continues this branch, every other child starts a new one
@@ -273,20 +304,11 @@ def branch_model(model: mujoco.MjModel) -> BranchModel:
             if not kids:
                 break
             body = kids[0]
-            links += hinge_links(
-                body, np.array(model.body_pos[body]), quat_to_matrix(model.body_quat[body])
+            links += _hinge_links(
+                model, body, np.array(model.body_pos[body]), quat_to_matrix(model.body_quat[body])
             )
         branches.append(Branch(number, cob, col, b_rot, b_pos, tuple(links)))
-    return BranchModel(
-        base=model.body(base).name,
-        base_mass=float(model.body_mass[base]),
-        base_com=np.array(model.body_ipos[base]),
-        base_inertia=_body_inertia(model, base),
-        branches=tuple(branches),
-        gravity=np.array(model.opt.gravity, dtype=float),
-        nq=int(model.nq),
-        nv=int(model.nv),
-    )
+    return tuple(branches)
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -298,7 +320,7 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return out
 
 
-class _HingeTurn:
+class HingeTurn:
     """R_i = R0_i Rot(z_i, q_i) over frames, applied to (T, 3) vectors.
 
     About a coordinate axis (every hinge of our body) Rot changes two components of a
@@ -406,13 +428,32 @@ def inverse_dynamics(
         ])  # fmt: skip
     tau = np.zeros((t, model.nv))
     r_base = quat_to_matrix(qpos[:, ROOT_QUAT])
-    # one cos and sin per hinge and frame, rows contiguous for the per-link work
-    angles = qpos[:, model.qpos_adr].T
-    cos_q, sin_q = np.cos(angles), np.sin(angles)
-    qd_all = np.ascontiguousarray(qvel[:, model.dof_adr].T)
-    qdd_all = np.ascontiguousarray(qacc[:, model.dof_adr].T)
+    base = _base_state(model, r_base, qvel, qacc, fixed_base)
+    passes = _forward_passes(model, qpos, qvel, qacc, base)
+    f_base, n_base = _backward_passes(model, passes, base, tau)
+    tau[:, ROOT_LINEAR] = np.einsum("tij,tj->ti", r_base, f_base)
+    tau[:, ROOT_ANGULAR] = n_base
+    return tau
 
-    # eq 3: the base of branch 1; gravity enters as the base's acceleration -g
+
+@dataclass
+class _LinkStates:
+    """What the forward passes leave for the backward pass, per branch and link 0 .. n_k:
+    (T, 3) angular velocity ``w``, its rate ``dw`` and linear acceleration ``dv`` (link
+    frames), and each link's :class:`HingeTurn` (links 1 .. n_k)."""
+
+    turns: list[list[HingeTurn]]
+    w: list[list[np.ndarray]]
+    dw: list[list[np.ndarray]]
+    dv: list[list[np.ndarray]]
+
+
+def _base_state(
+    model: BranchModel, r_base: np.ndarray, qvel: np.ndarray, qacc: np.ndarray, fixed_base: bool
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Eq 3: (w0, dw0, dv0) of the base of branch 1, (T, 3) each in pelvis axes; gravity
+    enters as the base's acceleration -g."""
+    t = len(r_base)
     if fixed_base:
         w0 = np.zeros((t, 3))
         dw0 = np.zeros((t, 3))
@@ -421,16 +462,29 @@ def inverse_dynamics(
         w0 = np.ascontiguousarray(qvel[:, ROOT_ANGULAR])
         dw0 = np.ascontiguousarray(qacc[:, ROOT_ANGULAR])
         dv0 = np.einsum("tji,tj->ti", r_base, qacc[:, ROOT_LINEAR] - model.gravity)
+    return w0, dw0, dv0
 
-    # forward passes, branch by branch: w, dw, dv of links 0 .. n_k of every branch
-    turns: list[list[_HingeTurn]] = []
-    w: list[list[np.ndarray]] = []
-    dw: list[list[np.ndarray]] = []
-    dv: list[list[np.ndarray]] = []
+
+def _forward_passes(
+    model: BranchModel,
+    qpos: np.ndarray,
+    qvel: np.ndarray,
+    qacc: np.ndarray,
+    base: tuple[np.ndarray, np.ndarray, np.ndarray],
+) -> _LinkStates:
+    """The forward passes, branch by branch: w, dw, dv of links 0 .. n_k of every branch
+    (each further branch starts from its parent link's state through B^k, eqs 4-6)."""
+    # one cos and sin per hinge and frame, rows contiguous for the per-link work
+    angles = qpos[:, model.qpos_adr].T
+    cos_q, sin_q = np.cos(angles), np.sin(angles)
+    qd_all = np.ascontiguousarray(qvel[:, model.dof_adr].T)
+    qdd_all = np.ascontiguousarray(qacc[:, model.dof_adr].T)
+    out = _LinkStates([], [], [], [])
+    w, dw, dv = out.w, out.dw, out.dv
     row = 0  # the link's row in cos_q, sin_q, qd_all, qdd_all
     for br in model.branches:
         if br.cob == 0:
-            wk, dwk, dvk = [w0], [dw0], [dv0]
+            wk, dwk, dvk = [base[0]], [base[1]], [base[2]]
         else:
             # eqs 4-6: the parent link's state carried into this branch's base frame
             wp, dwp, dvp = w[br.cob - 1][br.col], dw[br.cob - 1][br.col], dv[br.cob - 1][br.col]
@@ -439,7 +493,7 @@ def inverse_dynamics(
             wk, dwk, dvk = [wp @ br.B_R], [dwp @ br.B_R], [a @ br.B_R]  # B_R^T x, row-wise
         tk = []
         for i, link in enumerate(br.links, start=1):
-            turn = _HingeTurn(link, cos_q[row], sin_q[row])
+            turn = HingeTurn(link, cos_q[row], sin_q[row])
             qd, qdd = qd_all[row], qdd_all[row]
             row += 1
             tk.append(turn)
@@ -451,64 +505,53 @@ def inverse_dynamics(
                 wprev = wk[i - 1]
                 a = a + dwk[i - 1] @ link.pos_skew + _cross(wprev, wprev @ link.pos_skew)
             dvk.append(turn.to_child(a))
-        turns.append(tk)
+        out.turns.append(tk)
         w.append(wk)
         dw.append(dwk)
         dv.append(dvk)
+    return out
 
-    def link_wrench(
-        mass: float,
-        com: np.ndarray,
-        inertia: np.ndarray,
-        wi: np.ndarray,
-        dwi: np.ndarray,
-        dvi: np.ndarray,
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """Eqs 1-2 for one link: F_i and N_i + c_i x F_i (moment about the link origin)."""
-        s_c = skew(com)
-        dvc = dvi + dwi @ s_c + _cross(wi, wi @ s_c)
-        force = mass * dvc
-        moment = dwi @ inertia.T + _cross(wi, wi @ inertia.T) - force @ s_c
-        return force, moment
 
-    # backward pass, branches s .. 1, links n_k .. 1; child branches hand their base
-    # force to link col of their parent branch through B^k
+def _link_wrench(
+    mass: float,
+    com: np.ndarray,
+    inertia: np.ndarray,
+    wi: np.ndarray,
+    dwi: np.ndarray,
+    dvi: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Eqs 1-2 for one link: F_i and N_i + c_i x F_i (moment about the link origin)."""
+    s_c = skew(com)
+    dvc = dvi + dwi @ s_c + _cross(wi, wi @ s_c)
+    force = mass * dvc
+    moment = dwi @ inertia.T + _cross(wi, wi @ inertia.T) - force @ s_c
+    return force, moment
+
+
+def _backward_passes(
+    model: BranchModel,
+    states: _LinkStates,
+    base: tuple[np.ndarray, np.ndarray, np.ndarray],
+    tau: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The backward passes, branches s .. 1: each hinge's torque into ``tau`` (eq 7), and
+    the (T, 3) force and moment the base needs (pelvis axes). A child branch hands its
+    base force to link ``col`` of its parent branch through B^k."""
+    t = len(tau)
     hanging_f: dict[tuple[int, int], np.ndarray] = {}
     hanging_n: dict[tuple[int, int], np.ndarray] = {}
     f_base = n_base = np.zeros((t, 3))
     for k in range(len(model.branches) - 1, -1, -1):
         br = model.branches[k]
-        f = np.zeros((t, 3))
-        n = np.zeros((t, 3))
-        for i in range(len(br.links), 0, -1):
-            link = br.links[i - 1]
-            if i < len(br.links):
-                # the next link's force and moment, from its frame into this one
-                f_out = turns[k][i].to_parent(f)
-                n = turns[k][i].to_parent(n)
-                if br.links[i].has_offset:
-                    n = n - f_out @ br.links[i].pos_skew  # + p x f
-                f = f_out
-            if link.mass > 0.0:
-                force, moment = link_wrench(
-                    link.mass, link.com, link.inertia, w[k][i], dw[k][i], dv[k][i]
-                )
-                f = f + force
-                n = n + moment
-            if (br.number, i) in hanging_f:
-                f = f + hanging_f.pop((br.number, i))
-                n = n + hanging_n.pop((br.number, i))
-            tau[:, link.dof] = turns[k][i - 1].torque(n)  # eq 7
+        f, n = _chain_backward(br, k, states, hanging_f, hanging_n, tau)
         # link 0: the base frame of this branch
         first = br.links[0]
-        f0 = turns[k][0].to_parent(f)
-        n0 = turns[k][0].to_parent(n)
+        f0 = states.turns[k][0].to_parent(f)
+        n0 = states.turns[k][0].to_parent(n)
         if first.has_offset:
             n0 = n0 - f0 @ first.pos_skew
         if br.cob == 0:
-            force, moment = link_wrench(
-                model.base_mass, model.base_com, model.base_inertia, w0, dw0, dv0
-            )
+            force, moment = _link_wrench(model.base_mass, model.base_com, model.base_inertia, *base)
             f0 = f0 + force
             n0 = n0 + moment
             if (br.number, 0) in hanging_f:
@@ -522,6 +565,42 @@ def inverse_dynamics(
             hanging_f[key] = hanging_f.get(key, 0.0) + f_par
             hanging_n[key] = hanging_n.get(key, 0.0) + n_par
     assert not hanging_f, "every branch's force reaches its parent"
-    tau[:, ROOT_LINEAR] = np.einsum("tij,tj->ti", r_base, f_base)
-    tau[:, ROOT_ANGULAR] = n_base
-    return tau
+    return f_base, n_base
+
+
+def _chain_backward(
+    br: Branch,
+    k: int,
+    states: _LinkStates,
+    hanging_f: dict[tuple[int, int], np.ndarray],
+    hanging_n: dict[tuple[int, int], np.ndarray],
+    tau: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Links n_k .. 1 of branch ``k`` (0-based): forces and moments from the tip down,
+    with the child branches hanging from them; writes each hinge's torque (eq 7) and
+    returns the (T, 3) force and moment on link 1 (its frame)."""
+    t = len(tau)
+    f = np.zeros((t, 3))
+    n = np.zeros((t, 3))
+    turns = states.turns[k]
+    for i in range(len(br.links), 0, -1):
+        link = br.links[i - 1]
+        if i < len(br.links):
+            # the next link's force and moment, from its frame into this one
+            f_out = turns[i].to_parent(f)
+            n = turns[i].to_parent(n)
+            if br.links[i].has_offset:
+                n = n - f_out @ br.links[i].pos_skew  # + p x f
+            f = f_out
+        if link.mass > 0.0:
+            force, moment = _link_wrench(
+                link.mass, link.com, link.inertia, states.w[k][i], states.dw[k][i],
+                states.dv[k][i],
+            )  # fmt: skip
+            f = f + force
+            n = n + moment
+        if (br.number, i) in hanging_f:
+            f = f + hanging_f.pop((br.number, i))
+            n = n + hanging_n.pop((br.number, i))
+        tau[:, link.dof] = turns[i - 1].torque(n)  # eq 7
+    return f, n

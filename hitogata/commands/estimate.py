@@ -111,8 +111,7 @@ def run(args: argparse.Namespace) -> int:
     from bodymodel.formats.motion_files import save_motion_npz
     from bodymodel.motion import Motion
     from bodymodel.poses import load_poses, pose_file_height
-    from estimation.acquisition.frames import read_frames
-    from estimation.acquisition.keyframes import local_frames
+    from estimation.acquisition import local_frames, read_frames
     from estimation.refine import EstimateSettings, estimate_motion
 
     out = check_output_path(args.out, (".npz",))
@@ -139,8 +138,7 @@ def run(args: argparse.Namespace) -> int:
               f"of {rng.n_video}")  # fmt: skip
     targets = masks = None
     if args.landmarks:
-        from estimation.realvideo.landmarks import load_landmarks
-        from estimation.realvideo.pipeline import landmark_inputs
+        from estimation.realvideo import landmark_inputs, load_landmarks
 
         lm = load_landmarks(args.landmarks)
         lm.check_video(args.video)

@@ -23,7 +23,7 @@ def register(sub: Subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from estimation.evaluate import evaluate_files
+    from estimation import evaluate_files
 
     m = evaluate_files(args.estimate, args.truth)
     if args.json:

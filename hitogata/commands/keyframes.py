@@ -55,8 +55,12 @@ def run(args: argparse.Namespace) -> int:
     from bodymodel.errors import InputError
     from bodymodel.fileio import check_output_path
     from bodymodel.poses import save_poses
-    from estimation.realvideo.landmarks import load_landmarks
-    from estimation.realvideo.pipeline import FLOOR, KeyframeChoice, keyframes_from_landmarks
+    from estimation.realvideo import (
+        FLOOR,
+        KeyframeChoice,
+        keyframes_from_landmarks,
+        load_landmarks,
+    )
 
     stature: float | str = FLOOR
     if args.height.strip().lower() != FLOOR:

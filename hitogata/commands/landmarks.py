@@ -34,7 +34,7 @@ def run(args: argparse.Namespace) -> int:
     import sys
 
     from bodymodel.fileio import check_output_path
-    from estimation.realvideo.landmarks import extract_landmarks, save_landmarks
+    from estimation.realvideo import extract_landmarks, save_landmarks
     from estimation.realvideo.people import format_ranges, missing_ranges, parse_person
 
     out = check_output_path(args.out, (".npz",))

@@ -79,7 +79,7 @@ def _load(spec: str, fps: float | None) -> Motion:
     from bodymodel.formats.motion_files import load_motion
 
     if spec.startswith(PROCEDURAL_PREFIX):
-        from estimation.synthetic.procedural import procedural
+        from estimation.synthetic import procedural
 
         name = spec[len(PROCEDURAL_PREFIX) :]
         return procedural(name, **({} if fps is None else {"fps": fps}))
@@ -87,7 +87,7 @@ def _load(spec: str, fps: float | None) -> Motion:
     return motion if fps is None else motion.resample(fps)
 
 
-def _view(args: argparse.Namespace) -> tuple[float, float] | None:
+def view_angles(args: argparse.Namespace) -> tuple[float, float] | None:
     """(azimuth, elevation) in deg of the framing camera, or None for the default."""
     import math
 
@@ -95,7 +95,7 @@ def _view(args: argparse.Namespace) -> tuple[float, float] | None:
         return None
     if args.camera:
         raise InputError("--camera fixes the camera; leave out --view, --azimuth, --elevation")
-    from estimation.synthetic.synth import VIEWS
+    from estimation.synthetic import VIEWS
 
     azimuth, elevation = VIEWS[args.view or "three-quarter"]
     if args.azimuth is not None:
@@ -114,7 +114,7 @@ def run(args: argparse.Namespace) -> int:
 
     from bodymodel.camera.pinhole import Camera
     from bodymodel.variants import mirror, retime, reverse
-    from estimation.synthetic.synth import framing_camera, synthesise
+    from estimation.synthetic import framing_camera, synthesise
 
     if args.every < 1:
         raise InputError(f"--every must be at least 1, got {args.every}")
@@ -128,7 +128,7 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"--speed must be a positive number, got {args.speed}")
     if args.frames is not None and args.frames < 2:
         raise InputError(f"--frames must be at least 2, got {args.frames}")
-    view = _view(args)
+    view = view_angles(args)
     out = Path(args.out)
     if not out.parent.is_dir():
         raise InputError(f"output folder {out.parent} does not exist")

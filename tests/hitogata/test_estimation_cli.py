@@ -9,7 +9,7 @@ import pytest
 
 from bodymodel.camera.pinhole import Camera
 from bodymodel.formats.motion_files import save_motion
-from estimation.synthetic.synth import synthetic_walk
+from estimation.synthetic import synthetic_walk
 from hitogata.cli import main
 
 

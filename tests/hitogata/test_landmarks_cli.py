@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from bodymodel.video import VideoReader, write_video
-from estimation.realvideo.landmarks import load_landmarks
+from estimation.realvideo import load_landmarks
 from hitogata.cli import main
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "video"

@@ -13,7 +13,7 @@ from bodymodel.camera.pinhole import Camera
 from bodymodel.formats.motion_files import load_motion
 from bodymodel.poses import pose_file_height
 from estimation.body_points import POINT_NAMES, BodyPoints
-from estimation.realvideo.landmarks import load_landmarks
+from estimation.realvideo import load_landmarks
 from hitogata.cli import main
 
 TESTS = Path(__file__).resolve().parents[1]

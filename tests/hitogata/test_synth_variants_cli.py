@@ -13,8 +13,7 @@ from bodymodel.camera.pinhole import Camera
 from bodymodel.fileio import load_npz
 from bodymodel.formats.motion_files import save_motion
 from bodymodel.variants import mirror, retime, reverse
-from estimation.synthetic.procedural import PROCEDURAL, spin
-from estimation.synthetic.synth import LIGHTINGS, VIEWS, synthetic_walk
+from estimation.synthetic import LIGHTINGS, PROCEDURAL, VIEWS, synthetic_walk
 from hitogata.cli import main
 from hitogata.commands import synth as synth_command
 
@@ -55,7 +54,7 @@ def test_procedural_motion_from_a_view(tmp_path: Path, capsys: pytest.CaptureFix
             "20", "--frames", "12", *SMALL]  # fmt: skip
     assert main(args) == 0
     assert "12 frames, 30 fps" in capsys.readouterr().out
-    np.testing.assert_allclose(_truth(out), spin().qpos[:12], atol=1e-12)
+    np.testing.assert_allclose(_truth(out), PROCEDURAL["spin"]().qpos[:12], atol=1e-12)
     assert _view_angles(out) == pytest.approx((90.0, 20.0), abs=0.5)
 
 
@@ -82,7 +81,7 @@ def test_procedural_motions_are_made_at_the_given_rate(tmp_path: Path) -> None:
 def test_view_presets_and_overrides(view: str | None, azimuth: float | None, elevation: float | None,
                                     expected: tuple[float, float] | None) -> None:  # fmt: skip
     ns = argparse.Namespace(view=view, azimuth=azimuth, elevation=elevation, camera=None)
-    assert synth_command._view(ns) == expected
+    assert synth_command.view_angles(ns) == expected
 
 
 def test_names_in_the_help_match_the_registries(capsys: pytest.CaptureFixture[str]) -> None:

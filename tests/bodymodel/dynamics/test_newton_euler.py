@@ -12,7 +12,7 @@ from scipy.spatial.transform import Rotation
 from bodymodel.anthropometry import BodyParams
 from bodymodel.body import Body, get_body
 from bodymodel.dynamics.inverse import inverse_dynamics, inverse_dynamics_states, inverse_model
-from bodymodel.dynamics.newton_euler import NELink, _HingeTurn, branch_model
+from bodymodel.dynamics.newton_euler import HingeTurn, NELink, branch_model
 from bodymodel.ranges import joint_range_deg
 from bodymodel.skeleton import HINGE_DOF, HINGE_NAMES, HINGES, LINK_NAMES, ROOT_POS, ROOT_QUAT
 
@@ -97,7 +97,7 @@ def test_hinge_turn_is_the_rotation_matrix(axis) -> None:
     q = rng.uniform(-4, 4, 50)
     rot0 = Rotation.random(random_state=rng).as_matrix()
     link = NELink("h", 7, 6, axis, rot0, np.zeros(3), 0.0, np.zeros(3), np.zeros((3, 3)), "")
-    turn = _HingeTurn(link, np.cos(q), np.sin(q))
+    turn = HingeTurn(link, np.cos(q), np.sin(q))
     r = rot0 @ Rotation.from_rotvec(q[:, None] * axis).as_matrix()
     v = rng.normal(size=(50, 3))
     np.testing.assert_allclose(turn.to_child(v), np.einsum("tji,tj->ti", r, v), atol=1e-14)
