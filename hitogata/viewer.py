@@ -23,6 +23,7 @@ import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from bodymodel.camera.pinhole import CAMERA_NAME, Camera
 from bodymodel.errors import InputError
@@ -152,84 +153,137 @@ def play(
         from bodymodel.fileio import check_output_path
 
         check_output_path(frames_to_file)
-    import mujoco
     import mujoco.viewer
 
-    from bodymodel.body import get_body
-    from bodymodel.render import camera_model
-
-    body = get_body(motion.body)
-    model = copy.copy(camera_model(body))  # deep: camera edits stay ours
-    data = mujoco.MjData(model)
+    scene = _Scene.of(motion, camera)
     state = Playback(motion.n_frames, motion.fps, speed=min(max(speed, SPEED_MIN), SPEED_MAX),
                      loop=loop)  # fmt: skip
     keys: queue.SimpleQueue[int] = queue.SimpleQueue()
-    cam_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, CAMERA_NAME)
-    if camera is not None:
-        camera.apply_to_model(model, cam_id)
-        # without a sensor size MuJoCo fits the field of view to the window's aspect; with
-        # one it would stretch the camera's image into the window
-        model.cam_sensorsize[cam_id] = 0.0
-    data.qpos[:] = motion.qpos[0]
-    mujoco.mj_forward(model, data)
-
-    shown: list[tuple[float, int]] = []
-    key_log: list[tuple[float, str, int]] = []
-    t_start = time.perf_counter()
+    record = _Record(time.perf_counter())
     before = set(threading.enumerate())
     # the side panels (Tab / Shift+Tab toggle them) would cover most of a small window
-    with mujoco.viewer.launch_passive(model, data, key_callback=keys.put, show_left_ui=False,
-                                      show_right_ui=False) as handle:  # fmt: skip
+    with mujoco.viewer.launch_passive(scene.model, scene.data, key_callback=keys.put,
+                                      show_left_ui=False, show_right_ui=False) as handle:  # fmt: skip
         viewer_threads = [t for t in threading.enumerate() if t not in before]
-        if camera is not None:
-            handle.cam.type = mujoco.mjtCamera.mjCAMERA_FIXED
-            handle.cam.fixedcamid = cam_id
-        else:
-            handle.cam.type = mujoco.mjtCamera.mjCAMERA_TRACKING
-            handle.cam.trackbodyid = body.link_ids["pelvis"]
-            handle.cam.distance = 4.0
-            handle.cam.azimuth = 35.0 + 180.0  # MuJoCo's azimuth is where the camera looks
-            handle.cam.elevation = -12.0
-            handle.cam.lookat[:] = motion.qpos[0, ROOT_POS]
-        last = t_open = time.perf_counter()
-        period = 1.0 / 60.0
-        while handle.is_running():
-            now = time.perf_counter()
-            state.advance(now - last)
-            last = now
-            while not keys.empty():
-                n_events = len(state.events)
-                state.key(keys.get())
-                for name, frame in state.events[n_events:]:
-                    key_log.append((now - t_start, name, frame))
-            f = state.frame
-            with handle.lock():
-                data.qpos[:] = motion.qpos[f]
-                data.qvel[:] = 0.0
-                mujoco.mj_forward(model, data)
-            # set_texts takes the viewer's lock itself
-            handle.set_texts((None, mujoco.mjtGridPos.mjGRID_TOPLEFT,
-                              "frame\ntime\nspeed",
-                              f"{f} / {motion.n_frames - 1}\n{f / motion.fps:.3f} s\n"
-                              f"{state.speed:g}x{' (paused)' if state.paused else ''}"))  # fmt: skip
-            handle.sync()
-            if not shown or shown[-1][1] != f:
-                shown.append((now - t_start, f))
-            if exit_after_s is not None and now - t_open >= exit_after_s:
-                break
-            time.sleep(max(0.0, period - (time.perf_counter() - now)))
+        scene.aim(handle, camera is not None)
+        _run(handle, scene, state, keys, record, exit_after_s)
     # closing only asks the viewer's thread to stop; if the interpreter exits while it
     # still tears its window down, GLFW's atexit terminate crashes the process
     for t in viewer_threads:
         t.join(timeout=10.0)
     if frames_to_file is not None:
+        record.save(Path(frames_to_file), motion)
+    return state
+
+
+@dataclass
+class _Scene:
+    """The viewer's model (the body with the camera ``hitogata_cam``), its data, and the
+    motion shown."""
+
+    motion: Motion
+    model: Any
+    data: Any
+    cam_id: int
+    pelvis_id: int
+
+    @classmethod
+    def of(cls, motion: Motion, camera: Camera | None) -> _Scene:
+        import mujoco
+
+        from bodymodel.body import get_body
+        from bodymodel.render import camera_model
+
+        body = get_body(motion.body)
+        model = copy.copy(camera_model(body))  # deep: camera edits stay ours
+        data = mujoco.MjData(model)
+        cam_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, CAMERA_NAME)
+        if camera is not None:
+            camera.apply_to_model(model, cam_id)
+            # without a sensor size MuJoCo fits the field of view to the window's aspect;
+            # with one it would stretch the camera's image into the window
+            model.cam_sensorsize[cam_id] = 0.0
+        data.qpos[:] = motion.qpos[0]
+        mujoco.mj_forward(model, data)
+        return cls(motion, model, data, cam_id, body.link_ids["pelvis"])
+
+    def aim(self, handle: Any, fixed: bool) -> None:
+        """Look through ``hitogata_cam`` (``fixed``) or track the pelvis from a
+        three-quarter front view."""
+        import mujoco
+
+        if fixed:
+            handle.cam.type = mujoco.mjtCamera.mjCAMERA_FIXED
+            handle.cam.fixedcamid = self.cam_id
+        else:
+            handle.cam.type = mujoco.mjtCamera.mjCAMERA_TRACKING
+            handle.cam.trackbodyid = self.pelvis_id
+            handle.cam.distance = 4.0
+            handle.cam.azimuth = 35.0 + 180.0  # MuJoCo's azimuth is where the camera looks
+            handle.cam.elevation = -12.0
+            handle.cam.lookat[:] = self.motion.qpos[0, ROOT_POS]
+
+    def show(self, handle: Any, f: int, state: Playback) -> None:
+        """Pose frame ``f`` and write the frame, time and speed in the corner."""
+        import mujoco
+
+        motion = self.motion
+        with handle.lock():
+            self.data.qpos[:] = motion.qpos[f]
+            self.data.qvel[:] = 0.0
+            mujoco.mj_forward(self.model, self.data)
+        # set_texts takes the viewer's lock itself
+        handle.set_texts((None, mujoco.mjtGridPos.mjGRID_TOPLEFT,
+                          "frame\ntime\nspeed",
+                          f"{f} / {motion.n_frames - 1}\n{f / motion.fps:.3f} s\n"
+                          f"{state.speed:g}x{' (paused)' if state.paused else ''}"))  # fmt: skip
+        handle.sync()
+
+
+@dataclass
+class _Record:
+    """The frames shown and the keys received, in seconds since ``t_start``."""
+
+    t_start: float
+    shown: list[tuple[float, int]] = field(default_factory=list)
+    keys: list[tuple[float, str, int]] = field(default_factory=list)
+
+    def save(self, path: Path, motion: Motion) -> None:
         from bodymodel.fileio import write_text
 
         record = {
             "fps": motion.fps,
             "n_frames": motion.n_frames,
-            "shown": [[round(t, 4), f] for t, f in shown],
-            "keys": [[round(t, 4), k, f] for t, k, f in key_log],
+            "shown": [[round(t, 4), f] for t, f in self.shown],
+            "keys": [[round(t, 4), k, f] for t, k, f in self.keys],
         }
-        write_text(Path(frames_to_file), json.dumps(record) + "\n")
-    return state
+        write_text(path, json.dumps(record) + "\n")
+
+
+def _run(
+    handle: Any,
+    scene: _Scene,
+    state: Playback,
+    keys: queue.SimpleQueue[int],
+    record: _Record,
+    exit_after_s: float | None,
+) -> None:
+    """The playback loop at about 60 Hz until the window closes (or ``exit_after_s``)."""
+    last = t_open = time.perf_counter()
+    period = 1.0 / 60.0
+    while handle.is_running():
+        now = time.perf_counter()
+        state.advance(now - last)
+        last = now
+        while not keys.empty():
+            n_events = len(state.events)
+            state.key(keys.get())
+            for name, frame in state.events[n_events:]:
+                record.keys.append((now - record.t_start, name, frame))
+        f = state.frame
+        scene.show(handle, f, state)
+        if not record.shown or record.shown[-1][1] != f:
+            record.shown.append((now - record.t_start, f))
+        if exit_after_s is not None and now - t_open >= exit_after_s:
+            break
+        time.sleep(max(0.0, period - (time.perf_counter() - now)))
