@@ -37,10 +37,12 @@ import mujoco
 import numpy as np
 
 from bodymodel import Motion, get_body
-from bodymodel.camera.pinhole import CAMERA_NAME, Camera, default_camera
+from bodymodel.camera.framing import default_camera
+from bodymodel.camera.pinhole import CAMERA_NAME, Camera
 from bodymodel.render import BodyRenderer, camera_model
 from bodymodel.skeleton import HINGE_NAMES, HINGE_QPOS
-from hitogata.video import MP4_PRESETS, Mp4Writer, render_motion, render_to_writer
+from bodymodel.video import PREVIEW, PREVIEW_FAST, H264Writer
+from hitogata.video import render_motion, render_to_writer
 
 FAST_OFF = (
     mujoco.mjtRndFlag.mjRND_SHADOW,
@@ -125,7 +127,7 @@ def pipeline_fns(
     cam = renderer.camera
 
     def loop() -> None:
-        writer = Mp4Writer(path, cam.size, motion.fps, preset=MP4_PRESETS[fast])
+        writer = H264Writer(path, cam.size, motion.fps, PREVIEW_FAST if fast else PREVIEW)
         render_to_writer(lambda i, out: renderer.rgb(qpos[i], out=out), len(qpos), cam.size,
                          writer, progress=False)  # fmt: skip
 

@@ -23,7 +23,8 @@ from scipy.spatial.transform import Rotation
 
 from bodymodel.body import Body, get_body
 from bodymodel.builder import build_spec
-from bodymodel.camera.pinhole import Camera, default_camera
+from bodymodel.camera.framing import default_camera
+from bodymodel.camera.pinhole import Camera
 from bodymodel.errors import InputError
 from bodymodel.fileio import save_npz
 from bodymodel.formats.motion_files import body_arrays
