@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import shlex
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from bodymodel.errors import HitogataError
@@ -37,12 +37,24 @@ def demo_steps(out: Path, n_components: int | None = None) -> list[list[str]]:
     ``n_components`` is the ICA's component count, known once ``ica fit`` has run; the
     steps that depend on it are left out while it is ``None``.
     """
-    walk = DATA / "mixamo_walk.bvh"
 
     def o(name: str) -> str:
         return str(out / name)
 
-    steps = [
+    steps = _motion_steps(o)
+    if n_components is None:
+        return steps
+    return steps + _component_steps(o, n_components) + _video_steps(o) + _real_footage_steps(o)
+
+
+_Out = Callable[[str], str]
+"""A file name under the demo's output folder, as a command-line argument."""
+
+
+def _motion_steps(o: _Out) -> list[list[str]]:
+    """The body and a real motion on it: torques, renders, a plot, a BVH, its ICA."""
+    walk = DATA / "mixamo_walk.bvh"
+    return [
         # 1. the body and a real motion on it
         ["body", "--out", o("body.xml"), "--force"],
         ["import", str(walk), "--out", o("walk.npz"), "--force"],
@@ -62,8 +74,11 @@ def demo_steps(out: Path, n_components: int | None = None) -> list[list[str]]:
         ["ica", "fit", o("walk.npz"), "--out", o("walk_ica.npz"), "--force"],
         ["ica", "plot", o("walk_ica.npz"), o("walk.npz"), "--out", o("fig3_ica.png"), "--force"],
     ]  # fmt: skip
-    if n_components is None:
-        return steps
+
+
+def _component_steps(o: _Out, n_components: int) -> list[list[str]]:
+    """Each independent component of the walk isolated and rendered (Fig. 4)."""
+    steps: list[list[str]] = []
     for c in range(1, n_components + 1):
         steps += [
             ["ica", "isolate", o("walk.npz"), "--ica", o("walk_ica.npz"), "--component", str(c),
@@ -72,7 +87,13 @@ def demo_steps(out: Path, n_components: int | None = None) -> list[list[str]]:
              "--elevation", "10", "--follow", "--width", "320", "--height", "240", "--fast",
              "--force"],
         ]  # fmt: skip
-    steps += [
+    return steps
+
+
+def _video_steps(o: _Out) -> list[list[str]]:
+    """Motion from a synthetic video with known answers, scored, drawn over the video;
+    the estimate's components and an edit of the walk's."""
+    return [
         # 5. motion from video: a synthetic video with known answers, estimated back
         ["synth", o("walk.npz"), "--out", o("synth"), "--every", "10", "--noise-deg", "2",
          "--seed", "0", "--force"],
@@ -95,6 +116,12 @@ def demo_steps(out: Path, n_components: int | None = None) -> list[list[str]]:
          "--out", o("walk_ic1x2.npz"), "--force"],
         ["render", o("walk_ic1x2.npz"), "--out", o("walk_ic1x2.mp4"), "--azimuth", "60",
          "--elevation", "10", "--follow", "--width", "480", "--height", "360", "--force"],
+    ]  # fmt: skip
+
+
+def _real_footage_steps(o: _Out) -> list[list[str]]:
+    """Real footage: landmarks, camera, keyframes and motion of the bundled Pose2Sim cut."""
+    return [
         # 6. real footage: a person in a lab, one calibrated camera (Pose2Sim, a half-size
         # cut), from landmarks to keyframes to motion, drawn over the video
         ["landmarks", str(VIDEO), "--out", o("real_landmarks.npz"), "--force"],
@@ -110,7 +137,6 @@ def demo_steps(out: Path, n_components: int | None = None) -> list[list[str]]:
          o("real_camera.json"), "--overlay", str(VIDEO), "--alpha", "0.5", "--fast", "--force"],
         ["ica", "fit", o("real_estimate.npz"), "--out", o("real_ica.npz"), "--force"],
     ]  # fmt: skip
-    return steps
 
 
 def run_demo(out: Path) -> None:

@@ -4,11 +4,15 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from bodymodel.motion import Motion
 from ica.model import MotionICA
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
 
 
 def fig3(
@@ -45,19 +49,33 @@ def fig3(
     else:
         theta = np.asarray(ica.train_signals)
         fps = ica.fps or 30.0
-    y = ica.transform(theta)
-    t = np.arange(len(theta)) / fps
-    names = ica.signal_names
-    hinge_cols = [i for i, n in enumerate(names) if n != "root_z"]
-    var = theta[:, hinge_cols].var(axis=0)
-    show = [hinge_cols[i] for i in np.argsort(-var)[:n_joints]]
-
     fig = plt.figure(figsize=(11, 7), layout="constrained")
     gs = fig.add_gridspec(2, 2, width_ratios=(3.2, 1))
     ax_j = fig.add_subplot(gs[0, 0])
     ax_c = fig.add_subplot(gs[1, 0], sharex=ax_j)
     ax_p = fig.add_subplot(gs[0, 1])
     ax_v = fig.add_subplot(gs[1, 1])
+    _draw_curves(ax_j, ax_c, ica, theta, fps, n_joints)
+    _draw_variance(ax_p, ax_v, ica)
+    fig.suptitle("Motion and its independent components (JP 2003-150977 A, Fig. 3)")
+    path = Path(out)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110, format=path.suffix.lstrip(".").lower() or "png")
+    plt.close(fig)
+    return path
+
+
+def _draw_curves(
+    ax_j: Axes, ax_c: Axes, ica: MotionICA, theta: np.ndarray, fps: float, n_joints: int
+) -> None:
+    """The ``n_joints`` hinges of (T, n) signals ``theta`` that vary most (deg) on
+    ``ax_j``, the component curves y_i(t) with their variance shares on ``ax_c``."""
+    y = ica.transform(theta)
+    t = np.arange(len(theta)) / fps
+    names = ica.signal_names
+    hinge_cols = [i for i, n in enumerate(names) if n != "root_z"]
+    var = theta[:, hinge_cols].var(axis=0)
+    show = [hinge_cols[i] for i in np.argsort(-var)[:n_joints]]
     for c in show:
         ax_j.plot(t, np.degrees(theta[:, c]), lw=1.2, label=names[c])
     ax_j.set_ylabel("joint angle (deg)")
@@ -70,6 +88,10 @@ def fig3(
     ax_c.set_title(f"independent components (fun {ica.fun}, seed {ica.seed})")
     ax_c.legend(fontsize=7, ncol=2, loc="upper right")
 
+
+def _draw_variance(ax_p: Axes, ax_v: Axes, ica: MotionICA) -> None:
+    """The PCA's cumulative variance with the chosen count m on ``ax_p``, the share of
+    each component on ``ax_v`` (%)."""
     cum = np.cumsum(ica.pca_variance)
     k = np.arange(1, len(cum) + 1)
     ax_p.plot(k, 100 * cum, "o-", ms=3)
@@ -83,9 +105,3 @@ def fig3(
     ax_v.set_xlabel("component")
     ax_v.set_ylabel("variance explained (%)")
     ax_v.set_xticks(np.arange(1, ica.n_components + 1))
-    fig.suptitle("Motion and its independent components (JP 2003-150977 A, Fig. 3)")
-    path = Path(out)
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=110, format=path.suffix.lstrip(".").lower() or "png")
-    plt.close(fig)
-    return path

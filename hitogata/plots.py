@@ -10,6 +10,7 @@ import math
 import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -17,6 +18,9 @@ from bodymodel.errors import InputError
 from bodymodel.fileio import atomic_path, check_output_path
 from bodymodel.motion import Motion
 from bodymodel.skeleton import AXES, JOINT_NAMES
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
 
 PLOT_SUFFIXES = (".png", ".pdf", ".svg")
 
@@ -69,27 +73,11 @@ def plot_time_series(
                              sharex=True, sharey=sharey, squeeze=False)  # fmt: skip
     try:
         for ax, (name, values) in zip(axes.flat, panels.items()):
-            v = np.asarray(values, dtype=np.float64)
-            v = v[:, None] if v.ndim == 1 else v
-            if v.shape[0] != len(t):
-                raise InputError(f"panel {name!r} has {v.shape[0]} values, the times {len(t)}")
             names = labels.get(name) if isinstance(labels, Mapping) else labels
-            for k in range(v.shape[1]):
-                ax.plot(t, v[:, k], lw=1.2, label=None if names is None else names[k])
-            ax.set_title(name, fontsize=10)
-            ax.grid(True, alpha=0.3)
-            if ylabel:
-                ax.set_ylabel(ylabel)
             # shared labels need one legend; per-panel labels one per panel
-            if names is not None and (isinstance(labels, Mapping) or ax is axes.flat[0]):
-                ax.legend(fontsize=8, loc="upper right", ncol=min(3, v.shape[1]))
-        for ax in axes.flat[len(panels) :]:
-            ax.set_visible(False)
-        # the last visible panel of each column carries the time axis (the bottom row may
-        # be partly hidden)
-        for ax in axes.flat[max(0, len(panels) - columns) : len(panels)]:
-            ax.set_xlabel("time (s)")
-            ax.xaxis.set_tick_params(labelbottom=True)
+            legend = names is not None and (isinstance(labels, Mapping) or ax is axes.flat[0])
+            _draw_panel(ax, name, t, values, names, ylabel, legend)
+        _show_time_axes(axes, len(panels), columns)
         if title:
             fig.suptitle(title)
         fig.tight_layout()
@@ -98,6 +86,44 @@ def plot_time_series(
     finally:
         plt.close(fig)
     return p
+
+
+def _draw_panel(
+    ax: Axes,
+    name: str,
+    t: np.ndarray,
+    values: np.ndarray,
+    names: Sequence[str] | None,
+    ylabel: str,
+    legend: bool,
+) -> None:
+    """One panel: each column of (T,) or (T, k) ``values`` over the (T,) times ``t``.
+
+    Raises:
+        InputError: when ``values`` has not T rows.
+    """
+    v = np.asarray(values, dtype=np.float64)
+    v = v[:, None] if v.ndim == 1 else v
+    if v.shape[0] != len(t):
+        raise InputError(f"panel {name!r} has {v.shape[0]} values, the times {len(t)}")
+    for k in range(v.shape[1]):
+        ax.plot(t, v[:, k], lw=1.2, label=None if names is None else names[k])
+    ax.set_title(name, fontsize=10)
+    ax.grid(True, alpha=0.3)
+    if ylabel:
+        ax.set_ylabel(ylabel)
+    if legend:
+        ax.legend(fontsize=8, loc="upper right", ncol=min(3, v.shape[1]))
+
+
+def _show_time_axes(axes: np.ndarray, n_panels: int, columns: int) -> None:
+    """Hide the unused panels; the last visible panel of each column carries the time
+    axis (the bottom row may be partly hidden)."""
+    for ax in axes.flat[n_panels:]:
+        ax.set_visible(False)
+    for ax in axes.flat[max(0, n_panels - columns) : n_panels]:
+        ax.set_xlabel("time (s)")
+        ax.xaxis.set_tick_params(labelbottom=True)
 
 
 def joint_angle_panels(motion: Motion) -> dict[str, np.ndarray]:

@@ -18,6 +18,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from tqdm import tqdm
@@ -27,6 +28,9 @@ from bodymodel.errors import InputError
 from bodymodel.fileio import check_output_path
 from bodymodel.motion import Motion
 from bodymodel.video import FrameWriter, VideoReader, open_writer, output_kind
+
+if TYPE_CHECKING:
+    from bodymodel.render import BodyRenderer
 
 
 def check_video_output(path: str | os.PathLike, size: tuple[int, int], force: bool) -> str:
@@ -113,55 +117,72 @@ def render_to_writer(
     Returns:
         Frame count and times.
     """
-    w, h = size
-    free: queue.Queue[np.ndarray] = queue.Queue()
-    full: queue.Queue[np.ndarray | None] = queue.Queue(maxsize=buffers)
-    for _ in range(buffers + 1):
-        free.put(np.empty((h, w, 3), dtype=np.uint8))
-    failure: list[BaseException] = []
-
-    def encode() -> None:
-        while True:
-            buf = full.get()
-            if buf is None:
-                return
-            try:
-                if not failure:
-                    writer.write(buf)
-            except BaseException as exc:  # re-raised in the rendering thread
-                failure.append(exc)
-            free.put(buf)
-
-    thread = threading.Thread(target=encode, name="hitogata-encode", daemon=True)
+    encoder = _Encoder(writer, size, buffers)
     t0 = time.perf_counter()
     render_s = 0.0
-    thread.start()
+    encoder.thread.start()
     ok = False
     try:
         with _progress(n_frames, progress, desc) as bar:
             for i in range(n_frames):
-                if failure:
+                if encoder.failure:
                     break
-                buf = free.get()
+                buf = encoder.free.get()
                 t = time.perf_counter()
                 render(i, buf)
                 render_s += time.perf_counter() - t
-                full.put(buf)
+                encoder.full.put(buf)
                 bar.update(1)
-        full.put(None)
-        thread.join()
-        if failure:
-            raise failure[0]
-        writer.close()
+        encoder.finish()
         ok = True
     finally:
         if not ok:
-            failure.append(RuntimeError("aborted"))
-            if thread.is_alive():
-                full.put(None)
-                thread.join()
-            writer.abort()
+            encoder.abort()
     return VideoStats(n_frames, time.perf_counter() - t0, render_s)
+
+
+class _Encoder:
+    """A writer thread fed through two bounded queues: ``free`` holds the reused (H, W, 3)
+    uint8 buffers (``buffers + 1`` of them), ``full`` those waiting to be written. The
+    writer's first error stops the writing and is re-raised by :meth:`finish`."""
+
+    def __init__(self, writer: FrameWriter, size: tuple[int, int], buffers: int) -> None:
+        w, h = size
+        self.writer = writer
+        self.free: queue.Queue[np.ndarray] = queue.Queue()
+        self.full: queue.Queue[np.ndarray | None] = queue.Queue(maxsize=buffers)
+        for _ in range(buffers + 1):
+            self.free.put(np.empty((h, w, 3), dtype=np.uint8))
+        self.failure: list[BaseException] = []
+        self.thread = threading.Thread(target=self._encode, name="hitogata-encode", daemon=True)
+
+    def _encode(self) -> None:
+        while True:
+            buf = self.full.get()
+            if buf is None:
+                return
+            try:
+                if not self.failure:
+                    self.writer.write(buf)
+            except BaseException as exc:  # re-raised in the rendering thread
+                self.failure.append(exc)
+            self.free.put(buf)
+
+    def finish(self) -> None:
+        """Write what is queued and complete the output (raise the writer's error)."""
+        self.full.put(None)
+        self.thread.join()
+        if self.failure:
+            raise self.failure[0]
+        self.writer.close()
+
+    def abort(self) -> None:
+        """Drop what is queued and abort the output."""
+        self.failure.append(RuntimeError("aborted"))
+        if self.thread.is_alive():
+            self.full.put(None)
+            self.thread.join()
+        self.writer.abort()
 
 
 def render_motion(
@@ -204,35 +225,63 @@ def render_motion(
         raise InputError(f"--alpha must be within 0..1, got {alpha}")
     body = get_body(motion.body)
     cams = follow_cameras(camera, motion.root_pos) if follow else None
-    qpos = motion.qpos
     with contextlib.ExitStack() as stack:
         renderer = stack.enter_context(BodyRenderer(body, camera, fast=fast))
-        frames: VideoReader | None = None
+        frames = None
         if overlay is not None:
-            frames = stack.enter_context(VideoReader(overlay, rgb=True, window=1))
-            if frames.n_frames < motion.n_frames:
-                raise InputError(
-                    f"overlay video {overlay} has {frames.n_frames} frames, fewer than the "
-                    f"motion's {motion.n_frames}"
-                )
-            if frames.size != size:
-                raise InputError(
-                    f"overlay video {overlay} is {frames.size[0]}x{frames.size[1]}, the camera "
-                    f"{size[0]}x{size[1]}: give the camera of that video"
-                )
-        a = np.float32(alpha)
-
-        def render(i: int, out: np.ndarray) -> None:
-            if cams is not None:
-                renderer.set_camera(cams[i])
-            if frames is None:
-                renderer.rgb(qpos[i], out=out)
-                return
-            background = frames.frame(i)
-            body_rgb = renderer.rgb(qpos[i])
-            on = renderer.link_mask(qpos[i]) >= 0
-            np.copyto(out, background)
-            out[on] = (a * body_rgb[on] + (1 - a) * background[on] + 0.5).astype(np.uint8)
-
+            frames = stack.enter_context(_overlay_reader(overlay, motion.n_frames, size))
+        render = _frame_renderer(renderer, motion.qpos, cams, frames, alpha)
         writer = open_writer(path, size, motion.fps, fast=fast)
         return render_to_writer(render, motion.n_frames, size, writer, progress=progress)
+
+
+def _overlay_reader(
+    overlay: str | os.PathLike, n_frames: int, size: tuple[int, int]
+) -> VideoReader:
+    """The overlay video's RGB frames, checked to be at least ``n_frames`` of ``size``.
+
+    Raises:
+        InputError: for a video that is unreadable, shorter or of another size.
+    """
+    frames = VideoReader(overlay, rgb=True, window=1)
+    try:
+        if frames.n_frames < n_frames:
+            raise InputError(
+                f"overlay video {overlay} has {frames.n_frames} frames, fewer than the "
+                f"motion's {n_frames}"
+            )
+        if frames.size != size:
+            raise InputError(
+                f"overlay video {overlay} is {frames.size[0]}x{frames.size[1]}, the camera "
+                f"{size[0]}x{size[1]}: give the camera of that video"
+            )
+    except InputError:
+        frames.close()
+        raise
+    return frames
+
+
+def _frame_renderer(
+    renderer: BodyRenderer,
+    qpos: np.ndarray,
+    cams: list[Camera] | None,
+    frames: VideoReader | None,
+    alpha: float,
+) -> Callable[[int, np.ndarray], None]:
+    """``render(i, out)``: frame ``i`` of (T, 37) ``qpos`` into ``out``, seen from
+    ``cams[i]`` when following, drawn with opacity ``alpha`` over the overlay's frame."""
+    a = np.float32(alpha)
+
+    def render(i: int, out: np.ndarray) -> None:
+        if cams is not None:
+            renderer.set_camera(cams[i])
+        if frames is None:
+            renderer.rgb(qpos[i], out=out)
+            return
+        background = frames.frame(i)
+        body_rgb = renderer.rgb(qpos[i])
+        on = renderer.link_mask(qpos[i]) >= 0
+        np.copyto(out, background)
+        out[on] = (a * body_rgb[on] + (1 - a) * background[on] + 0.5).astype(np.uint8)
+
+    return render

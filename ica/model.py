@@ -254,25 +254,8 @@ class MotionICA:
             InputError: for a threshold outside (0, 1], m > n, fewer frames than
                 signals, non-finite values, or more components than varying directions.
         """
-        parts = (
-            [signals]
-            if isinstance(signals, np.ndarray) and np.ndim(signals) == 2
-            else list(signals)
-        )
-        arrays = [np.asarray(p, dtype=np.float64) for p in parts]
-        if not arrays or any(a.ndim != 2 for a in arrays):
-            raise InputError("signals must be (frames, signals) arrays")
-        n = arrays[0].shape[1]
-        if any(a.shape[1] != n for a in arrays):
-            raise InputError("all motions must have the same signals")
-        theta = np.vstack(arrays)
-        if not np.isfinite(theta).all():
-            f, c = np.argwhere(~np.isfinite(theta))[0]
-            raise InputError(f"the signals have a non-finite value (frame {f}, signal {c})")
-        if len(theta) < n:
-            raise InputError(
-                f"{len(theta)} frames are fewer than the {n} signals: the covariance cannot be estimated"
-            )
+        theta, lengths = _stacked(signals)
+        n = theta.shape[1]
         if fun not in FUNS:
             raise InputError(f"unknown contrast function {fun!r}; use one of {', '.join(FUNS)}")
         if algorithm not in ("parallel", "deflation"):
@@ -282,58 +265,21 @@ class MotionICA:
 
         mean = theta.mean(axis=0)
         centred = theta - mean
-        cov = centred.T @ centred / len(theta)
-        ev, evec = np.linalg.eigh(cov)
-        order = np.argsort(ev)[::-1]
-        ev, evec = np.clip(ev[order], 0.0, None), evec[:, order]
+        ev, evec = _eigen(centred)
         total = ev.sum()
         if total <= 0:
             raise InputError("the signals do not vary: nothing to analyse")
-        rank = int((ev > _RANK_TOL * max(ev[0], 1e-300)).sum())
-        if n_components is None:
-            m = min(component_count(ev, variance), rank)
-        else:
-            if isinstance(n_components, bool) or not isinstance(n_components, int | np.integer):
-                raise InputError(f"the component count must be an integer, got {n_components!r}")
-            m = int(n_components)
-            if m < 1:
-                raise InputError(f"the component count must be at least 1, got {m}")
-            if m > n:
-                raise InputError(f"{m} components are more than the {n} signals")
-            if m > rank:
-                raise InputError(
-                    f"{m} components asked, but the signals vary in only {rank} directions"
-                )
+        m = _chosen_count(ev, n, variance, n_components)
         e_m, d_m = evec[:, :m], ev[:m]
         x = centred @ e_m / np.sqrt(d_m)  # (T, m), cov(x) = I
-
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always", ConvergenceWarning)
-            ica = FastICA(
-                n_components=None, algorithm=algorithm, whiten=False, fun=FUNS[fun],
-                max_iter=5000, tol=1e-5, random_state=seed,
-            )  # fmt: skip
-            ica.fit(x)
-        converged = not any(issubclass(w.category, ConvergenceWarning) for w in caught)
-        w = np.asarray(ica.components_, dtype=np.float64)
-        # the fixed point leaves W orthogonal only to its tolerance; the polar factor
-        # makes it exact, so that B A = I and cov(y) = I hold to rounding
-        u, _, vt = np.linalg.svd(w)
-        w = u @ vt
-
-        a = (e_m * np.sqrt(d_m)) @ w.T  # (n, m): columns E D^1/2 w_i
-        share = (a**2).sum(axis=0) / total
-        order = np.argsort(-share, kind="stable")
-        w, a, share = w[order], a[:, order], share[order]
-        peak = a[np.argmax(np.abs(a), axis=0), np.arange(m)]
-        signs = np.where(peak < 0, -1.0, 1.0)
-        w, a = w * signs[:, None], a * signs[None, :]
+        w, converged = _fastica(x, fun, algorithm, seed)
+        w, a, share = _ordered(w, (e_m * np.sqrt(d_m)) @ w.T, total)
         b = w @ (e_m.T / np.sqrt(d_m)[:, None])
         return cls(
             mean=mean, eigenvalues=ev, eigenvectors=e_m, unmixing_white=w, basis=a,
             unmixing=b, variance_explained=share, fun=fun, seed=int(seed),
             algorithm=algorithm, converged=converged, spec=spec, train_signals=theta,
-            train_lengths=np.array([len(p) for p in arrays]),
+            train_lengths=lengths,
         )  # fmt: skip
 
     # ---------------------------------------------------------------- transforms
@@ -469,3 +415,94 @@ class _BareSpec(SignalSpec):
     @property
     def has_root(self) -> bool:
         return False
+
+
+def _stacked(signals: np.ndarray | Sequence[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """(T, n) the signals of one or several motions stacked, and (k,) each one's frames.
+
+    Raises:
+        InputError: for arrays that are not 2-D, of different widths, non-finite, or
+            fewer frames than signals.
+    """
+    parts = (
+        [signals] if isinstance(signals, np.ndarray) and np.ndim(signals) == 2 else list(signals)
+    )
+    arrays = [np.asarray(p, dtype=np.float64) for p in parts]
+    if not arrays or any(a.ndim != 2 for a in arrays):
+        raise InputError("signals must be (frames, signals) arrays")
+    n = arrays[0].shape[1]
+    if any(a.shape[1] != n for a in arrays):
+        raise InputError("all motions must have the same signals")
+    theta = np.vstack(arrays)
+    if not np.isfinite(theta).all():
+        f, c = np.argwhere(~np.isfinite(theta))[0]
+        raise InputError(f"the signals have a non-finite value (frame {f}, signal {c})")
+    if len(theta) < n:
+        raise InputError(
+            f"{len(theta)} frames are fewer than the {n} signals: the covariance cannot be estimated"
+        )
+    return theta, np.array([len(p) for p in arrays])
+
+
+def _eigen(centred: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenvalues (n,), largest first and clipped at 0, and eigenvectors (n, n, columns)
+    of the covariance of (T, n) centred signals."""
+    cov = centred.T @ centred / len(centred)
+    ev, evec = np.linalg.eigh(cov)
+    order = np.argsort(ev)[::-1]
+    return np.clip(ev[order], 0.0, None), evec[:, order]
+
+
+def _chosen_count(ev: np.ndarray, n: int, variance: float, n_components: int | None) -> int:
+    """The component count m: ``n_components``, or the cumulative ``variance`` share;
+    never more than the directions the signals vary in.
+
+    Raises:
+        InputError: for a count that is not an integer >= 1, above n or the rank.
+    """
+    rank = int((ev > _RANK_TOL * max(ev[0], 1e-300)).sum())
+    if n_components is None:
+        return min(component_count(ev, variance), rank)
+    if isinstance(n_components, bool) or not isinstance(n_components, int | np.integer):
+        raise InputError(f"the component count must be an integer, got {n_components!r}")
+    m = int(n_components)
+    if m < 1:
+        raise InputError(f"the component count must be at least 1, got {m}")
+    if m > n:
+        raise InputError(f"{m} components are more than the {n} signals")
+    if m > rank:
+        raise InputError(f"{m} components asked, but the signals vary in only {rank} directions")
+    return m
+
+
+def _fastica(x: np.ndarray, fun: str, algorithm: str, seed: int) -> tuple[np.ndarray, bool]:
+    """The (m, m) orthogonal unmixing W of (T, m) whitened signals by FastICA, and
+    whether it converged."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", ConvergenceWarning)
+        ica = FastICA(
+            n_components=None, algorithm=algorithm, whiten=False, fun=FUNS[fun],
+            max_iter=5000, tol=1e-5, random_state=seed,
+        )  # fmt: skip
+        ica.fit(x)
+    converged = not any(issubclass(w.category, ConvergenceWarning) for w in caught)
+    w = np.asarray(ica.components_, dtype=np.float64)
+    # the fixed point leaves W orthogonal only to its tolerance; the polar factor
+    # makes it exact, so that B A = I and cov(y) = I hold to rounding
+    u, _, vt = np.linalg.svd(w)
+    return u @ vt, converged
+
+
+def _ordered(
+    w: np.ndarray, a: np.ndarray, total: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """W (m, m), A (n, m) and each component's variance share (m,), the components
+    ordered by share (largest first) and signed so that each basis column's largest
+    entry is positive."""
+    m = a.shape[1]
+    share = (a**2).sum(axis=0) / total
+    order = np.argsort(-share, kind="stable")
+    w, a, share = w[order], a[:, order], share[order]
+    peak = a[np.argmax(np.abs(a), axis=0), np.arange(m)]
+    signs = np.where(peak < 0, -1.0, 1.0)
+    return w * signs[:, None], a * signs[None, :], share

@@ -422,62 +422,13 @@ class Camera:
             raise InputError(f"{source}: a camera must be a JSON object")
         if "format" in doc and doc["format"] != FORMAT:
             raise InputError(f"{source}: format is {doc['format']!r}, expected {FORMAT!r}")
-
-        def number(key: str) -> float:
-            if key not in doc:
-                raise InputError(f"{source}: missing field {key!r}")
-            v = doc[key]
-            if isinstance(v, bool) or not isinstance(v, Real) or not math.isfinite(v):
-                raise InputError(f"{source}: field {key!r} must be a finite number, got {v!r}")
-            return float(v)
-
-        def vector(key: str, shape: tuple[int, ...]) -> np.ndarray:
-            if key not in doc:
-                raise InputError(f"{source}: missing field {key!r}")
-            try:
-                a = np.array(doc[key], dtype=np.float64)
-            except (TypeError, ValueError):
-                raise InputError(
-                    f"{source}: field {key!r} must hold numbers, got {doc[key]!r}"
-                ) from None
-            if a.shape != shape or not np.isfinite(a).all():
-                raise InputError(
-                    f"{source}: field {key!r} must be {shape} finite numbers, got {doc[key]!r}"
-                )
-            return a
-
-        width, height = number("width"), number("height")
-        for key, v in (("width", width), ("height", height)):
-            if not (v.is_integer() and v >= 1):
-                raise InputError(f"{source}: field {key!r} must be a positive integer, got {v:g}")
-        w, h = int(width), int(height)
-        if "fx" in doc or "fy" in doc or "fovy_deg" not in doc:
-            fx, fy = number("fx"), number("fy")
-            cx, cy = number("cx"), number("cy")
-        else:
-            fovy = number("fovy_deg")
-            if not 0 < fovy < 180:
-                raise InputError(f"{source}: fovy_deg must be within (0, 180), got {fovy:g}")
-            fx = fy = focal_from_fovy(fovy, h)
-            cx = number("cx") if "cx" in doc else (w - 1) / 2.0
-            cy = number("cy") if "cy" in doc else (h - 1) / 2.0
-        position = vector("position", (3,))
+        fields = _CameraFields(doc, source)
+        w, h = fields.size()
+        fx, fy, cx, cy = fields.intrinsics(w, h)
+        position = fields.vector("position", (3,))
         try:
-            if "rotation" in doc:
-                rotation = vector("rotation", (3, 3))
-            elif "look_at" in doc:
-                up = vector("up", (3,)) if "up" in doc else np.array([0.0, 0.0, 1.0])
-                rotation = look_at_rotation(position, vector("look_at", (3,)), up)
-            else:
-                raise InputError(f"{source}: missing field 'look_at' (or 'rotation')")
-            dist = ()
-            if "distortion" in doc:
-                d = doc["distortion"]
-                if not isinstance(d, list) or not all(
-                    isinstance(v, Real) and not isinstance(v, bool) for v in d
-                ):
-                    raise InputError(f"field 'distortion' must be a list of numbers, got {d!r}")
-                dist = tuple(float(v) for v in d)
+            rotation = fields.rotation(position)
+            dist = fields.distortion()
             return cls(w, h, fx, fy, cx, cy, rotation, position, dist)
         except InputError as exc:
             msg = str(exc)
@@ -497,6 +448,86 @@ class Camera:
         p = Path(path)
         doc = load_json(p)
         return cls.from_json(doc, str(p))
+
+
+class _CameraFields:
+    """The fields of a camera file's JSON object, checked, with errors naming ``source``."""
+
+    def __init__(self, doc: dict[str, Any], source: str) -> None:
+        self.doc, self.source = doc, source
+
+    def number(self, key: str) -> float:
+        doc, source = self.doc, self.source
+        if key not in doc:
+            raise InputError(f"{source}: missing field {key!r}")
+        v = doc[key]
+        if isinstance(v, bool) or not isinstance(v, Real) or not math.isfinite(v):
+            raise InputError(f"{source}: field {key!r} must be a finite number, got {v!r}")
+        return float(v)
+
+    def vector(self, key: str, shape: tuple[int, ...]) -> np.ndarray:
+        doc, source = self.doc, self.source
+        if key not in doc:
+            raise InputError(f"{source}: missing field {key!r}")
+        try:
+            a = np.array(doc[key], dtype=np.float64)
+        except (TypeError, ValueError):
+            raise InputError(
+                f"{source}: field {key!r} must hold numbers, got {doc[key]!r}"
+            ) from None
+        if a.shape != shape or not np.isfinite(a).all():
+            raise InputError(
+                f"{source}: field {key!r} must be {shape} finite numbers, got {doc[key]!r}"
+            )
+        return a
+
+    def size(self) -> tuple[int, int]:
+        """(width, height) in pixels, positive integers."""
+        width, height = self.number("width"), self.number("height")
+        for key, v in (("width", width), ("height", height)):
+            if not (v.is_integer() and v >= 1):
+                raise InputError(
+                    f"{self.source}: field {key!r} must be a positive integer, got {v:g}"
+                )
+        return int(width), int(height)
+
+    def intrinsics(self, w: int, h: int) -> tuple[float, float, float, float]:
+        """(fx, fy, cx, cy) in pixels: given, or from ``fovy_deg`` (cx, cy default to the
+        image centre)."""
+        doc = self.doc
+        if "fx" in doc or "fy" in doc or "fovy_deg" not in doc:
+            fx, fy = self.number("fx"), self.number("fy")
+            cx, cy = self.number("cx"), self.number("cy")
+            return fx, fy, cx, cy
+        fovy = self.number("fovy_deg")
+        if not 0 < fovy < 180:
+            raise InputError(f"{self.source}: fovy_deg must be within (0, 180), got {fovy:g}")
+        fx = fy = focal_from_fovy(fovy, h)
+        cx = self.number("cx") if "cx" in doc else (w - 1) / 2.0
+        cy = self.number("cy") if "cy" in doc else (h - 1) / 2.0
+        return fx, fy, cx, cy
+
+    def rotation(self, position: np.ndarray) -> np.ndarray:
+        """(3, 3) camera-to-world rotation: given, or looking at ``look_at`` from
+        ``position`` with ``up``."""
+        doc = self.doc
+        if "rotation" in doc:
+            return self.vector("rotation", (3, 3))
+        if "look_at" in doc:
+            up = self.vector("up", (3,)) if "up" in doc else np.array([0.0, 0.0, 1.0])
+            return look_at_rotation(position, self.vector("look_at", (3,)), up)
+        raise InputError(f"{self.source}: missing field 'look_at' (or 'rotation')")
+
+    def distortion(self) -> tuple[float, ...]:
+        """The OpenCV distortion coefficients, or () without the field."""
+        if "distortion" not in self.doc:
+            return ()
+        d = self.doc["distortion"]
+        if not isinstance(d, list) or not all(
+            isinstance(v, Real) and not isinstance(v, bool) for v in d
+        ):
+            raise InputError(f"field 'distortion' must be a list of numbers, got {d!r}")
+        return tuple(float(v) for v in d)
 
 
 def camera_attitude(camera: Camera) -> tuple[float, float, float]:

@@ -199,49 +199,16 @@ def acclaim_skeleton(
     for name in order:
         order.extend(asf.bones[name].children)
 
-    names: list[str] = []
-    parents: list[int] = []
-    is_end: list[bool] = []
-    rest_pos: list[np.ndarray] = []
-    rest_rot: list[np.ndarray] = []
-    pos: list[np.ndarray] = []
-    rot: list[np.ndarray] = []
-    index: dict[str, int] = {}
+    joints = _Joints()
     far_end: dict[str, np.ndarray] = {}  # (T, 3) far end of each bone
     far_rest: dict[str, np.ndarray] = {}
     global_rot: dict[str, np.ndarray] = {}  # (T, 3, 3) G of each bone
 
-    def add(name: str, parent: int, end: bool, rp, rr, p, r) -> None:
-        index[name] = len(names)
-        names.append(name)
-        parents.append(parent)
-        is_end.append(end)
-        rest_pos.append(rp)
-        rest_rot.append(rr)
-        pos.append(p)
-        rot.append(r)
-
-    root = asf.bones["root"]
-    c_root = _axis_rotation(root.axis, root.axis_order, asf.degrees)
-    rv = values.get("root", np.zeros((t, len(asf.root_order))))
-    trans = np.broadcast_to(asf.root_position, (t, 3)).copy()
-    rot_seq, rot_cols = "", []
-    for k, ch in enumerate(asf.root_order):
-        if ch.startswith("t"):
-            trans[:, "xyz".index(ch[1])] = rv[:, k]
-        else:
-            rot_seq += ch[1]
-            rot_cols.append(k)
-    m_root = (
-        Rotation.from_euler(rot_seq, rv[:, rot_cols], degrees=asf.degrees).as_matrix()
-        if rot_seq
-        else np.broadcast_to(np.eye(3), (t, 3, 3))
-    )
-    g_root = c_root @ m_root @ c_root.T
+    c_root, trans, g_root = _root_motion(asf, values.get("root"), t)
     global_rot["root"] = g_root
     far_end["root"] = trans
     far_rest["root"] = asf.root_position.astype(float)
-    add("root", -1, False, far_rest["root"], c_root, trans, g_root @ c_root)
+    joints.add("root", -1, False, far_rest["root"], c_root, trans, g_root @ c_root)
 
     for name in order[1:]:
         b = asf.bones[name]
@@ -260,30 +227,84 @@ def acclaim_skeleton(
         near_rest = far_rest[b.parent]
         far_end[name] = near + np.einsum("tij,j->ti", g, vec)
         far_rest[name] = near_rest + vec
-        add(name, index[b.parent], False, near_rest, c, near, g @ c)
+        joints.add(name, joints.index[b.parent], False, near_rest, c, near, g @ c)
         if not b.children:
-            add(f"{name}_end", index[name], True, far_rest[name], c, far_end[name], g @ c)
+            end = f"{name}_end"
+            joints.add(end, joints.index[name], True, far_rest[name], c, far_end[name], g @ c)
+    return joints.skeleton(asf, fps)
 
-    a = Y_UP_TO_Z_UP
-    rest_pos_a = np.array(rest_pos)
-    offsets = rest_pos_a - np.where(
-        np.array(parents)[:, None] >= 0, rest_pos_a[np.maximum(parents, 0)], 0.0
+
+def _root_motion(
+    asf: Asf, rv: np.ndarray | None, t: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The root's axis rotation C (3, 3), its position (T, 3) and its global rotation
+    G = C M C^T (T, 3, 3), from its AMC values (T, channels) in ``asf.root_order``."""
+    root = asf.bones["root"]
+    c_root = _axis_rotation(root.axis, root.axis_order, asf.degrees)
+    if rv is None:
+        rv = np.zeros((t, len(asf.root_order)))
+    trans = np.broadcast_to(asf.root_position, (t, 3)).copy()
+    rot_seq, rot_cols = "", []
+    for k, ch in enumerate(asf.root_order):
+        if ch.startswith("t"):
+            trans[:, "xyz".index(ch[1])] = rv[:, k]
+        else:
+            rot_seq += ch[1]
+            rot_cols.append(k)
+    m_root = (
+        Rotation.from_euler(rot_seq, rv[:, rot_cols], degrees=asf.degrees).as_matrix()
+        if rot_seq
+        else np.broadcast_to(np.eye(3), (t, 3, 3))
     )
-    mpu = 0.0254 / asf.length_unit
-    return SourceSkeleton(
-        names=tuple(names),
-        parents=tuple(parents),
-        offsets=offsets @ a.T,
-        rest_pos=rest_pos_a @ a.T,
-        rest_rot=a @ np.array(rest_rot) @ a.T,
-        pos=np.stack(pos, axis=1) @ a.T,
-        rot=a @ np.stack(rot, axis=1) @ a.T,
-        fps=fps,
-        is_end=tuple(is_end),
-        unit=f"1/{asf.length_unit:g} inch",
-        metres_per_unit=mpu,
-        source_format="asf/amc",
-    )
+    return c_root, trans, c_root @ m_root @ c_root.T
+
+
+@dataclass
+class _Joints:
+    """The joints of the skeleton being built, in order (ASF axes)."""
+
+    names: list[str] = field(default_factory=list)
+    parents: list[int] = field(default_factory=list)
+    is_end: list[bool] = field(default_factory=list)
+    rest_pos: list[np.ndarray] = field(default_factory=list)
+    rest_rot: list[np.ndarray] = field(default_factory=list)
+    pos: list[np.ndarray] = field(default_factory=list)
+    rot: list[np.ndarray] = field(default_factory=list)
+    index: dict[str, int] = field(default_factory=dict)
+
+    def add(self, name: str, parent: int, end: bool, rp, rr, p, r) -> None:
+        self.index[name] = len(self.names)
+        self.names.append(name)
+        self.parents.append(parent)
+        self.is_end.append(end)
+        self.rest_pos.append(rp)
+        self.rest_rot.append(rr)
+        self.pos.append(p)
+        self.rot.append(r)
+
+    def skeleton(self, asf: Asf, fps: float) -> SourceSkeleton:
+        """The joints as a :class:`SourceSkeleton`, turned from the ASF's y up to z up."""
+        a = Y_UP_TO_Z_UP
+        rest_pos_a = np.array(self.rest_pos)
+        parents = self.parents
+        offsets = rest_pos_a - np.where(
+            np.array(parents)[:, None] >= 0, rest_pos_a[np.maximum(parents, 0)], 0.0
+        )
+        mpu = 0.0254 / asf.length_unit
+        return SourceSkeleton(
+            names=tuple(self.names),
+            parents=tuple(parents),
+            offsets=offsets @ a.T,
+            rest_pos=rest_pos_a @ a.T,
+            rest_rot=a @ np.array(self.rest_rot) @ a.T,
+            pos=np.stack(self.pos, axis=1) @ a.T,
+            rot=a @ np.stack(self.rot, axis=1) @ a.T,
+            fps=fps,
+            is_end=tuple(self.is_end),
+            unit=f"1/{asf.length_unit:g} inch",
+            metres_per_unit=mpu,
+            source_format="asf/amc",
+        )
 
 
 def read_asf(path: str | os.PathLike) -> Asf:

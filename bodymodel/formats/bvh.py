@@ -81,95 +81,118 @@ def _tokens(text: str) -> list[str]:
 
 
 def _parse_hierarchy(tokens: list[str], where: str) -> list[_Joint]:
-    joints: list[_Joint] = []
-    stack: list[int] = []
-    i = 0
-    n = len(tokens)
+    """The joints of a HIERARCHY block's tokens, End Sites included, parents first.
 
-    def need(k: int) -> None:
-        if i + k > n:
-            raise InputError(f"{where}: the HIERARCHY block ends early")
+    Raises:
+        InputError: for any malformed part, naming it.
+    """
+    return _Hierarchy(tokens, where).parse()
 
-    def floats(k: int) -> np.ndarray:
-        need(k)
+
+class _Hierarchy:
+    """A reader of HIERARCHY tokens: one method per keyword, each advancing ``i``."""
+
+    def __init__(self, tokens: list[str], where: str) -> None:
+        self.tokens, self.where = tokens, where
+        self.i, self.n = 0, len(tokens)
+        self.joints: list[_Joint] = []
+        self.stack: list[int] = []  # the open joints, innermost last
+        self.pending: int | None = None  # the joint whose '{' is expected next
+
+    def parse(self) -> list[_Joint]:
+        tokens, where = self.tokens, self.where
+        while self.i < self.n:
+            tok = tokens[self.i]
+            low = tok.lower()
+            if low in ("root", "joint") or (
+                low == "end" and self.i + 1 < self.n and tokens[self.i + 1].lower() == "site"
+            ):
+                self._joint(low)
+            elif tok == "{":
+                if self.pending is None:
+                    raise InputError(f"{where}: unexpected '{{'")
+                self.stack.append(self.pending)
+                self.pending = None
+                self.i += 1
+            elif tok == "}":
+                if not self.stack:
+                    raise InputError(f"{where}: unbalanced '}}' in HIERARCHY")
+                self.stack.pop()
+                self.i += 1
+            elif low == "offset":
+                if not self.stack:
+                    raise InputError(f"{where}: OFFSET outside a joint")
+                self.i += 1
+                self.joints[self.stack[-1]].offset = self._floats(3)
+                self.i += 3
+            elif low == "channels":
+                self._channels()
+            else:
+                raise InputError(f"{where}: unexpected {tok!r} in HIERARCHY")
+        if self.stack or self.pending is not None:
+            raise InputError(f"{where}: the HIERARCHY block is not closed")
+        if not self.joints:
+            raise InputError(f"{where}: no ROOT in HIERARCHY")
+        return self.joints
+
+    def _need(self, k: int) -> None:
+        if self.i + k > self.n:
+            raise InputError(f"{self.where}: the HIERARCHY block ends early")
+
+    def _floats(self, k: int) -> np.ndarray:
+        self._need(k)
+        values = self.tokens[self.i : self.i + k]
         try:
-            return np.array([float(v) for v in tokens[i : i + k]])
+            return np.array([float(v) for v in values])
         except ValueError:
             raise InputError(
-                f"{where}: expected {k} numbers, got {' '.join(tokens[i : i + k])!r}"
+                f"{self.where}: expected {k} numbers, got {' '.join(values)!r}"
             ) from None
 
-    pending: int | None = None  # the joint whose '{' is expected next
-    while i < n:
-        tok = tokens[i]
-        low = tok.lower()
-        if low in ("root", "joint") or (
-            low == "end" and i + 1 < n and tokens[i + 1].lower() == "site"
-        ):
-            is_end = low == "end"
-            if is_end:
-                i += 2
-                parent = stack[-1] if stack else -1
-                if parent < 0:
-                    raise InputError(f"{where}: an End Site outside any joint")
-                name = joints[parent].name + END_SITE_SUFFIX
-            else:
-                need(2)
-                name = tokens[i + 1]
-                i += 2
-                parent = stack[-1] if stack else -1
-                if low == "root" and joints:
-                    raise InputError(
-                        f"{where}: more than one ROOT (only one skeleton per file is read)"
-                    )
-                if low == "joint" and parent < 0:
-                    raise InputError(f"{where}: JOINT {name!r} outside the ROOT")
-            joints.append(_Joint(name, parent, np.zeros(3), [], is_end))
-            pending = len(joints) - 1
-        elif tok == "{":
-            if pending is None:
-                raise InputError(f"{where}: unexpected '{{'")
-            stack.append(pending)
-            pending = None
-            i += 1
-        elif tok == "}":
-            if not stack:
-                raise InputError(f"{where}: unbalanced '}}' in HIERARCHY")
-            stack.pop()
-            i += 1
-        elif low == "offset":
-            if not stack:
-                raise InputError(f"{where}: OFFSET outside a joint")
-            i += 1
-            joints[stack[-1]].offset = floats(3)
-            i += 3
-        elif low == "channels":
-            if not stack:
-                raise InputError(f"{where}: CHANNELS outside a joint")
-            need(2)
-            try:
-                k = int(tokens[i + 1])
-            except ValueError:
-                raise InputError(
-                    f"{where}: CHANNELS needs a count, got {tokens[i + 1]!r}"
-                ) from None
-            i += 2
-            need(k)
-            chans = tokens[i : i + k]
-            for c in chans:
-                if c.lower() not in _CHANNELS:
-                    raise InputError(
-                        f"{where}: unknown channel {c!r} of joint {joints[stack[-1]].name!r}"
-                    )
-            joints[stack[-1]].channels = [c.lower() for c in chans]
-            i += k
+    def _joint(self, low: str) -> None:
+        """ROOT name, JOINT name or End Site: a new joint whose '{' comes next."""
+        where = self.where
+        parent = self.stack[-1] if self.stack else -1
+        is_end = low == "end"
+        if is_end:
+            self.i += 2
+            if parent < 0:
+                raise InputError(f"{where}: an End Site outside any joint")
+            name = self.joints[parent].name + END_SITE_SUFFIX
         else:
-            raise InputError(f"{where}: unexpected {tok!r} in HIERARCHY")
-    if stack or pending is not None:
-        raise InputError(f"{where}: the HIERARCHY block is not closed")
-    if not joints:
-        raise InputError(f"{where}: no ROOT in HIERARCHY")
-    return joints
+            self._need(2)
+            name = self.tokens[self.i + 1]
+            self.i += 2
+            if low == "root" and self.joints:
+                raise InputError(
+                    f"{where}: more than one ROOT (only one skeleton per file is read)"
+                )
+            if low == "joint" and parent < 0:
+                raise InputError(f"{where}: JOINT {name!r} outside the ROOT")
+        self.joints.append(_Joint(name, parent, np.zeros(3), [], is_end))
+        self.pending = len(self.joints) - 1
+
+    def _channels(self) -> None:
+        """CHANNELS k name ...: the open joint's channels, lower case."""
+        where, tokens = self.where, self.tokens
+        if not self.stack:
+            raise InputError(f"{where}: CHANNELS outside a joint")
+        self._need(2)
+        try:
+            k = int(tokens[self.i + 1])
+        except ValueError:
+            raise InputError(
+                f"{where}: CHANNELS needs a count, got {tokens[self.i + 1]!r}"
+            ) from None
+        self.i += 2
+        self._need(k)
+        chans = tokens[self.i : self.i + k]
+        joint = self.joints[self.stack[-1]]
+        for c in chans:
+            if c.lower() not in _CHANNELS:
+                raise InputError(f"{where}: unknown channel {c!r} of joint {joint.name!r}")
+        joint.channels = [c.lower() for c in chans]
+        self.i += k
 
 
 def _parse_motion(lines: list[str], n_channels: int, where: str) -> tuple[np.ndarray, float]:

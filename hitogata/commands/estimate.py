@@ -4,9 +4,13 @@ from __future__ import annotations
 
 import argparse
 import json
+from typing import TYPE_CHECKING
 
 from bodymodel.errors import InputError
 from hitogata.cli_util import Subparsers, add_command, refuse_overwrite
+
+if TYPE_CHECKING:
+    from estimation.refine import EstimateSettings
 
 
 def register(sub: Subparsers) -> None:
@@ -23,10 +27,25 @@ def register(sub: Subparsers) -> None:
         "--camera synth_walk/camera.json --out est.npz --method patent --report report.json",
         run,
     )
+    _add_inputs(p)
+    _add_objective(p, d, OPTIMIZERS)
+    _add_refinement(p, d)
+    _add_landmarks(p, d)
+    _add_outputs(p)
+
+
+def _add_inputs(p: argparse.ArgumentParser) -> None:
+    """The video, its keyframes and camera, and the output."""
     p.add_argument("video", help="the video (anything ffmpeg reads)")
     p.add_argument("--keyframes", required=True, help="keyframe pose file (JSON)")
     p.add_argument("--camera", required=True, help="camera file (JSON) of the video")
     p.add_argument("--out", required=True, help="output motion (.npz)")
+
+
+def _add_objective(
+    p: argparse.ArgumentParser, d: EstimateSettings, optimizers: tuple[str, ...]
+) -> None:
+    """The objective: which terms, their forms and weights, the optimiser."""
     p.add_argument("--method", choices=("spline", "luminance", "patent"), default=d.method,
                    help="spline: the initial estimate alone; luminance: alpha = 0; patent: "
                    f"torque plus luminance (default {d.method})")  # fmt: skip
@@ -34,7 +53,7 @@ def register(sub: Subparsers) -> None:
                    help=f"eq. 14 form: region sums or per pixel (default {d.luminance})")  # fmt: skip
     p.add_argument("--reference", choices=("keyframe", "previous", "both"), default=d.reference,
                    help=f"per-pixel reference frame (default {d.reference})")  # fmt: skip
-    p.add_argument("--optimizer", choices=OPTIMIZERS, default=d.optimizer,
+    p.add_argument("--optimizer", choices=optimizers, default=d.optimizer,
                    help="scipy: least_squares (trust-region reflective, LSMR steps, sparse "
                    "Jacobian); nlopt: BOBYQA, derivative-free (default %(default)s)")  # fmt: skip
     p.add_argument("--fixed-base", action="store_true", help="the patent's fixed base for torques")
@@ -50,6 +69,10 @@ def register(sub: Subparsers) -> None:
     p.add_argument("--robust", type=float, default=d.luminance_robust,
                    help="robust luminance loss at this many standard deviations of the start's "
                    f"residuals (0: plain squares; default {d.luminance_robust})")  # fmt: skip
+
+
+def _add_refinement(p: argparse.ArgumentParser, d: EstimateSettings) -> None:
+    """What the refinement moves, how long it runs, the video's scale and the seed."""
     p.add_argument("--spline-links",
                    help="links that keep the spline, comma-separated ('' refines every link; "
                    f"default {','.join(d.spline_links) or 'none'} without landmarks, "
@@ -74,6 +97,10 @@ def register(sub: Subparsers) -> None:
     p.add_argument("--scale", type=float, default=1.0,
                    help="downscale the video (and camera) by this factor first (default 1)")  # fmt: skip
     p.add_argument("--seed", type=int, default=0, help="seed (runs repeat exactly; default 0)")
+
+
+def _add_landmarks(p: argparse.ArgumentParser, d: EstimateSettings) -> None:
+    """Landmarks of a real video, and the person's stature."""
     p.add_argument("--landmarks",
                    help="landmark file of hitogata landmarks for this video: the joints are "
                    "pulled to them and the person masks are the silhouette")  # fmt: skip
@@ -86,6 +113,10 @@ def register(sub: Subparsers) -> None:
     p.add_argument("--height", type=float,
                    help="the person's stature in m (default: the keyframe file's height_m, "
                    "else 1.75)")  # fmt: skip
+
+
+def _add_outputs(p: argparse.ArgumentParser) -> None:
+    """The report, overwriting and progress lines."""
     p.add_argument(
         "--report", help="write a JSON report: per level and link, cost before and after"
     )

@@ -81,8 +81,10 @@ def run(args: argparse.Namespace) -> int:
     camera = Camera.load(args.camera) if args.camera else None
     fit = keyframes_from_landmarks(lm, choice, camera, stature, args.focal)
     if fit.side_swaps:
-        print(f"note: left and right swapped back in {fit.side_swaps} (frame, pass) pairs "
-              "(the whole body or a limb group)")
+        print(
+            f"note: left and right swapped back in {fit.side_swaps} (frame, pass) pairs "
+            "(the whole body or a limb group)"
+        )
     if fit.from_floor:
         print(f"stature from the floor: {fit.height_m:.2f} m (the feet on z = 0; written to "
               f"{out} for hitogata estimate)")  # fmt: skip
