@@ -573,8 +573,8 @@ _MOVED_TO_FRAMING = ("default_camera", "default_orbit", "follow_cameras")
 
 def __getattr__(name: str) -> Any:
     """Transitional: the framing helpers moved to :mod:`bodymodel.camera.framing`, and
-    estimation/synthetic/synth.py and benchmarks/render.py still import ``default_camera``
-    from here; drop this once they import it from there."""
+    tests/estimation/synthetic/test_synth.py still imports ``default_camera`` from here;
+    drop this once it imports it from there."""
     if name in _MOVED_TO_FRAMING:
         import importlib
 
