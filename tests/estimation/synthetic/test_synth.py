@@ -26,7 +26,7 @@ from estimation.synthetic.synth import (
 
 def test_flat_lighting_is_ambient_only() -> None:
     from bodymodel.body import get_body
-    from bodymodel.camera.pinhole import default_camera
+    from bodymodel.camera.framing import default_camera
     from bodymodel.errors import InputError
 
     body, cam = get_body(), default_camera(np.zeros(3))
