@@ -21,6 +21,7 @@ from estimation.realvideo.landmarks import (
     load_landmarks,
     save_landmarks,
 )
+from estimation.realvideo.people import format_ranges, missing_ranges, parse_person
 from estimation.realvideo.pipeline import (
     FLOOR,
     FittedKeyframes,
@@ -42,11 +43,14 @@ __all__ = [
     "Landmarks",
     "extract_landmarks",
     "fit_keyframes",
+    "format_ranges",
     "keyframes_from_landmarks",
     "landmark_inputs",
     "landmark_targets_and_masks",
     "landmarks_with_consistent_sides",
     "load_landmarks",
+    "missing_ranges",
+    "parse_person",
     "save_landmarks",
     "scaled_poses",
     "stature_from_floor",
