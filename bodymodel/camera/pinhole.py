@@ -566,17 +566,3 @@ def check_fits(camera: Camera, limit: mujoco.MjModel | tuple[int, int]) -> None:
             f"camera image {camera.width}x{camera.height} is larger than the renderer allows "
             f"({ow}x{oh}, the model's visual/global offwidth x offheight)"
         )
-
-
-_MOVED_TO_FRAMING = ("default_camera", "default_orbit", "follow_cameras")
-
-
-def __getattr__(name: str) -> Any:
-    """Transitional: the framing helpers moved to :mod:`bodymodel.camera.framing`, and
-    tests/estimation/synthetic/test_synth.py still imports ``default_camera`` from here;
-    drop this once it imports it from there."""
-    if name in _MOVED_TO_FRAMING:
-        import importlib
-
-        return getattr(importlib.import_module("bodymodel.camera.framing"), name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

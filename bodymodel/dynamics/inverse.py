@@ -32,6 +32,7 @@ import numpy as np
 import bodymodel.dynamics.newton_euler as newton_euler
 from bodymodel.arrays import readonly
 from bodymodel.body import Body, get_body
+from bodymodel.dynamics.branches import branch_model
 from bodymodel.dynamics.differences import central_differences
 from bodymodel.errors import InputError
 from bodymodel.fileio import check_output_path, save_npz, write_text
@@ -149,7 +150,7 @@ class _Solver:
             raise InputError("the body's model has fluid forces; torques would not be eq 9's")
         self.model = model
         self.data = mujoco.MjData(model)
-        self.branches = newton_euler.branch_model(model)
+        self.branches = branch_model(model)
 
 
 _SOLVERS: weakref.WeakKeyDictionary[Body, _Solver] = weakref.WeakKeyDictionary()

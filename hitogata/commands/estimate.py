@@ -86,12 +86,12 @@ def _add_refinement(p: argparse.ArgumentParser, d: EstimateSettings) -> None:
     )
     p.add_argument("--no-self-check", action="store_true",
                    help="skip the self-check (inner keyframes held out in two folds to measure "
-                   "the estimate and choose per link between spline and refinement); without "
+                   "the estimate and choose per hinge between spline and refinement); without "
                    "it an estimate takes about a third of the time")  # fmt: skip
     p.add_argument("--shading", action="store_true",
                    help="compare albedo, not brightness: fit the scene's shading at the "
                    "keyframes and divide it out where the fit predicts the brightness change "
-                   "(for exact keyframes; see the README)")  # fmt: skip
+                   "(for exact keyframes; see docs/benchmarks.md)")  # fmt: skip
     p.add_argument("--free-keys", action="store_true",
                    help="let keyframe values move (for hand-set keyframes a few degrees off)")  # fmt: skip
     p.add_argument("--scale", type=float, default=1.0,

@@ -11,8 +11,9 @@ from scipy.spatial.transform import Rotation
 
 from bodymodel.anthropometry import BodyParams
 from bodymodel.body import Body, get_body
+from bodymodel.dynamics.branches import NELink, branch_model
 from bodymodel.dynamics.inverse import inverse_dynamics, inverse_dynamics_states, inverse_model
-from bodymodel.dynamics.newton_euler import HingeTurn, NELink, branch_model
+from bodymodel.dynamics.newton_euler import HingeTurn
 from bodymodel.ranges import joint_range_deg
 from bodymodel.skeleton import HINGE_DOF, HINGE_NAMES, HINGES, LINK_NAMES, ROOT_POS, ROOT_QUAT
 
