@@ -15,6 +15,7 @@ import numpy as np
 
 from bodymodel.formats.retarget import import_motion
 from bodymodel.poses import poses_from_motion
+from estimation import hinge_error_deg
 from ica import Gain, MotionICA, edit_motion, interpolate
 
 data = Path(__file__).resolve().parent.parent / "tests" / "data" / "motions"
@@ -37,10 +38,10 @@ print(
     + ", ".join(f"{n} by {c:.1f} deg" for n, c in zip(names, change[top]))
 )
 
-# in-sample: the ICA saw these frames; benchmarks/ica_interpolation.py predicts held-out ones
+# in-sample: the ICA saw these frames; python -m benchmarks.ica_interpolation predicts held-out ones
 story = poses_from_motion(walk.qpos, np.arange(0, walk.n_frames, 10), fps=walk.fps)
 inner = np.setdiff1d(np.arange(story.frames[-1] + 1), story.frames)
 for mode in ("joint", "subspace", "learned"):
     result = interpolate(story, ica, mode=mode)
-    err = np.degrees(np.abs(result.motion.hinges[inner] - walk.hinges[inner]).mean())
+    err = hinge_error_deg(result.motion.qpos[inner], walk.qpos[inner])
     print(f"storyboard every 10 frames, mode {mode:<8}: mean in-between error {err:.2f} deg")
