@@ -42,7 +42,6 @@ from bodymodel.skeleton import (
     HINGE_DOF,
     HINGE_DOFS,
     JOINT_NAMES,
-    LINK_NAMES,
     NQ,
     NV,
     ROOT_ANGULAR,
@@ -336,20 +335,3 @@ def save_torques(path: str | os.PathLike, torques: Torques) -> Path:
         np.savetxt(buf, table, delimiter=",", fmt=["%d"] + ["%.17g"] * (table.shape[1] - 1))
         write_text(p, buf.getvalue())
     return p
-
-
-__all__ = [
-    "LINK_DOFS",
-    "LINK_NAMES",
-    "METHODS",
-    "Torques",
-    "csv_columns",
-    "inverse_dynamics",
-    "inverse_dynamics_states",
-    "inverse_model",
-    "link_torque_norms",
-    "link_torque_sq",
-    "method_difference",
-    "save_torques",
-    "tau_k",
-]
