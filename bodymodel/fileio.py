@@ -90,14 +90,33 @@ def require_file(path: str | os.PathLike) -> Path:
     return p
 
 
+_ZIP_MAGIC = (b"PK\x03\x04", b"PK\x05\x06")
+
+
 def load_npz(path: str | os.PathLike, required: tuple[str, ...] = ()) -> dict[str, np.ndarray]:
-    """Load an ``.npz`` file without pickles, checking that ``required`` keys exist."""
+    """Load an ``.npz`` file without pickles, checking that ``required`` keys exist.
+
+    Raises:
+        InputError: naming the file, for anything the reader cannot take: an empty,
+            truncated or corrupt archive, another kind of file, pickled objects, or a
+            missing key.
+    """
     p = require_file(path)
+    with open(p, "rb") as f:
+        head = f.read(4)
+    if not head:
+        raise InputError(f"{p} is empty (0 bytes), not an .npz file")
+    if head not in _ZIP_MAGIC:
+        raise InputError(f"{p} is not an .npz file (it is not a zip archive of arrays)")
     try:
         with np.load(p, allow_pickle=False) as data:
             out = {k: data[k] for k in data.files}
-    except (OSError, ValueError) as exc:
+    except ValueError as exc:
+        if "pickle" in str(exc):
+            raise InputError(f"{p} holds Python objects, not arrays; it cannot be read") from None
         raise InputError(f"{p} is not a readable .npz file ({exc})") from None
+    except Exception as exc:  # zipfile, zlib, EOF and header errors alike: a damaged file
+        raise InputError(f"{p} is damaged or truncated ({type(exc).__name__}: {exc})") from None
     missing = [k for k in required if k not in out]
     if missing:
         raise InputError(f"{p} lacks {', '.join(missing)}; is it the right kind of file?")
@@ -112,6 +131,19 @@ def load_json(path: str | os.PathLike) -> object:
     """
     p = require_file(path)
     try:
-        return json.loads(p.read_text())
+        return json.loads(p.read_bytes())
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise InputError(f"{p}: not valid JSON ({exc})") from None
+    except RecursionError:
+        raise InputError(f"{p}: JSON nested too deeply to read") from None
+    except ValueError as exc:  # an integer of thousands of digits
+        raise InputError(f"{p}: {exc}") from None
+
+
+def numeric_array(value: object, what: str) -> np.ndarray:
+    """``value`` as a float64 array, or InputError naming ``what`` when it holds no numbers
+    (strings, objects)."""
+    arr = np.asarray(value)
+    if arr.dtype.kind not in "biuf":
+        raise InputError(f"{what} must hold numbers, not {arr.dtype.name} values")
+    return arr.astype(np.float64)

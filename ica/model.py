@@ -44,6 +44,9 @@ DEFAULT_VARIANCE = 0.90
 FUNS = {"tanh": "logcosh", "cube": "cube", "exp": "exp"}
 """Contrast functions: our name (the g of the fixed-point update) -> scikit-learn's."""
 _RANK_TOL = 1e-12
+_STILL_RMS = 1e-9
+"""Signals whose total RMS about their mean is below this (relative to their size) are
+taken as still: what is left is rounding."""
 
 
 def component_count(eigenvalues: np.ndarray, variance: float) -> int:
@@ -267,8 +270,11 @@ class MotionICA:
         centred = theta - mean
         ev, evec = _eigen(centred)
         total = ev.sum()
-        if total <= 0:
-            raise InputError("the signals do not vary: nothing to analyse")
+        if not np.sqrt(total) > _STILL_RMS * max(1.0, float(np.abs(mean).max())):
+            raise InputError(
+                f"the signals do not vary (RMS {np.sqrt(max(total, 0.0)):.2g}): a motion that "
+                "does not move has no components"
+            )
         m = _chosen_count(ev, n, variance, n_components)
         e_m, d_m = evec[:, :m], ev[:m]
         x = centred @ e_m / np.sqrt(d_m)  # (T, m), cov(x) = I
@@ -291,6 +297,11 @@ class MotionICA:
             InputError: for a motion on another body, or an array of the wrong width.
         """
         if isinstance(motion, Motion):
+            if isinstance(self.spec, _BareSpec) or self.spec.size != self.n_signals:
+                raise InputError(
+                    f"this ICA's {self.n_signals} signals are not a motion's hinge signals "
+                    "(its signal_names are no hitogata list), so it cannot be applied to a motion"
+                )
             if self.body is not None and motion.body != self.body:
                 raise InputError(
                     f"the motion is on another body ({motion.body}) than the ICA's ({self.body})"
@@ -400,6 +411,8 @@ class MotionICA:
             )  # fmt: skip
         except InputError as exc:
             raise InputError(f"{path}: {exc}") from None
+        except (TypeError, ValueError, IndexError) as exc:
+            raise InputError(f"{path}: not a valid ICA file ({exc})") from None
 
 
 @dataclass(frozen=True)

@@ -51,7 +51,20 @@ def body_from_arrays(data: dict[str, np.ndarray]) -> BodyParams:
     """Body parameters stored by :func:`body_arrays` (the default body when absent)."""
     if "height_m" not in data:
         return BodyParams()
-    return BodyParams(float(data["height_m"]), float(data["mass_kg"]), str(data["sex"]))
+    return BodyParams(
+        scalar(data, "height_m"), scalar(data, "mass_kg"), str(data.get("sex", "male"))
+    )
+
+
+def scalar(data: dict[str, np.ndarray], key: str) -> float:
+    """The one number stored under ``key`` of an npz file's arrays."""
+    value = data.get(key)
+    if value is None:
+        raise InputError(f"lacks {key}")
+    arr = np.asarray(value)
+    if arr.size != 1 or arr.dtype.kind not in "biuf":
+        raise InputError(f"{key} must be one number, got {arr.dtype.name} of shape {arr.shape}")
+    return float(arr.reshape(()))
 
 
 def save_motion_npz(path: str | os.PathLike, motion: Motion, **extra: object) -> None:
@@ -73,7 +86,11 @@ def save_motion_npz(path: str | os.PathLike, motion: Motion, **extra: object) ->
 def load_motion_npz(path: str | os.PathLike) -> Motion:
     """Read a motion ``.npz``; checks its shape, names and values."""
     data = load_npz(path, required=("qpos", "fps"))
+    if "format" in data and str(data["format"]) != FORMAT:
+        raise InputError(f"{path} is a {str(data['format'])!r} file, not a motion ({FORMAT})")
     qpos = data["qpos"]
+    if qpos.dtype.kind not in "biuf":
+        raise InputError(f"{path}: qpos must hold numbers, not {qpos.dtype.name} values")
     if qpos.ndim != 2 or qpos.shape[1] != NQ:
         raise InputError(
             f"{path}: qpos has shape {qpos.shape}, but the body has nq = {NQ} "
@@ -82,7 +99,7 @@ def load_motion_npz(path: str | os.PathLike) -> Motion:
     if "joint_names" in data and tuple(str(n) for n in data["joint_names"]) != HINGE_NAMES:
         raise InputError(f"{path}: its joint_names are not this body's 30 hinges")
     try:
-        return Motion(qpos, float(data["fps"]), body_from_arrays(data))
+        return Motion(qpos, scalar(data, "fps"), body_from_arrays(data))
     except InputError as exc:
         raise InputError(f"{path}: {exc}") from None
 

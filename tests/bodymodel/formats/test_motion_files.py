@@ -86,7 +86,18 @@ def test_npz_without_qpos_or_not_npz(tmp_path: Path) -> None:
     with pytest.raises(InputError, match="lacks qpos"):
         load_motion(path)
     path.write_text("not a zip")
-    with pytest.raises(InputError, match=r"not a readable \.npz"):
+    with pytest.raises(InputError, match=r"not an \.npz file"):
+        load_motion(path)
+    path.write_bytes(b"")
+    with pytest.raises(InputError, match=r"is empty \(0 bytes\)"):
+        load_motion(path)
+    np.savez(path, qpos=np.zeros((3, 37)), fps=np.float64(30))
+    whole = path.read_bytes()
+    path.write_bytes(whole[: len(whole) // 2])  # truncated: zipfile's BadZipFile
+    with pytest.raises(InputError, match="damaged or truncated"):
+        load_motion(path)
+    np.savez(path, qpos=np.full((3, 37), "a"), fps=np.float64(30))
+    with pytest.raises(InputError, match="qpos must hold numbers"):
         load_motion(path)
 
 
