@@ -5,9 +5,12 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import shutil
+import signal
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from pathlib import Path
+from types import TracebackType
 
 import numpy as np
 
@@ -55,10 +58,122 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     tmp_path = Path(tmp)
     try:
         yield tmp_path
-        publish(tmp_path, p)
+        with signals_held():
+            publish(tmp_path, p)
     finally:
-        if tmp_path.exists():
-            tmp_path.unlink()
+        with signals_held():
+            tmp_path.unlink(missing_ok=True)
+
+
+@contextlib.contextmanager
+def signals_held() -> Iterator[None]:
+    """Hold SIGINT and SIGTERM back while the body runs (they are delivered after it).
+
+    Used around the renames that publish outputs, so that a signal cannot leave half
+    of them published. Outside the main thread, or where the platform lacks
+    ``pthread_sigmask``, it does nothing.
+    """
+    held = (signal.SIGINT, signal.SIGTERM)
+    try:
+        old = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    except (AttributeError, ValueError, OSError):
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+class OutputSet:
+    """The outputs of one job, refused, written and published together.
+
+    Constructed before the work starts, it refuses the job if any output exists
+    (without ``force``) or cannot be written. Inside ``with``, :meth:`path` gives each
+    output a temporary name beside it and :meth:`folder` a temporary folder beside a
+    target folder; when the block ends without an error, all of them are renamed onto
+    their targets with signals held back, and on any error or signal all of them are
+    removed. So a job leaves either every output or none, and nothing else.
+
+    Args:
+        paths: the output files.
+        force: whether existing outputs may be replaced.
+        folders: output folders, each with the names of the files the job writes in it
+            (checked like ``paths``).
+        suffixes: the extensions each path may have, or None for any.
+    """
+
+    def __init__(self, paths: Iterable[str | os.PathLike], force: bool, *,
+                 folders: dict[str | os.PathLike, Iterable[str]] | None = None,
+                 suffixes: tuple[str, ...] | None = None) -> None:  # fmt: skip
+        self.force = force
+        self.files = [check_output_path(p, suffixes) for p in paths]
+        self.folders: dict[Path, tuple[str, ...]] = {}
+        for folder, names in (folders or {}).items():
+            f = Path(folder)
+            if f.exists() and not f.is_dir():
+                raise InputError(f"{f} exists and is not a folder")
+            check_output_path(f / "x" if f.is_dir() else f)
+            self.folders[f] = tuple(names)
+        existing = [p for p in self._targets() if p.exists()]
+        if existing and not force:
+            names = ", ".join(str(p) for p in existing)
+            raise InputError(f"{names} exist{'s' if len(existing) == 1 else ''}; pass --force "
+                             "to overwrite" + (" them" if len(existing) > 1 else " it"))  # fmt: skip
+        self._tmp_files: dict[Path, Path] = {}
+        self._tmp_folders: dict[Path, Path] = {}
+
+    def _targets(self) -> list[Path]:
+        return self.files + [f / n for f, names in self.folders.items() for n in names]
+
+    def __enter__(self) -> OutputSet:
+        return self
+
+    def path(self, target: str | os.PathLike) -> Path:
+        """The temporary path to write ``target`` (one of ``paths``) to."""
+        t = Path(target)
+        if t not in self.files:
+            raise ValueError(f"{t} is not one of this set's outputs")
+        if t not in self._tmp_files:
+            fd, tmp = tempfile.mkstemp(prefix=f".{t.name}.", suffix=t.suffix, dir=t.parent)
+            os.close(fd)
+            self._tmp_files[t] = Path(tmp)
+        return self._tmp_files[t]
+
+    def folder(self, target: str | os.PathLike) -> Path:
+        """The temporary folder to write the files of ``target`` (one of ``folders``) in."""
+        t = Path(target)
+        if t not in self.folders:
+            raise ValueError(f"{t} is not one of this set's output folders")
+        if t not in self._tmp_folders:
+            parent = t.resolve().parent
+            self._tmp_folders[t] = Path(tempfile.mkdtemp(prefix=f".{t.name}.", dir=parent))
+        return self._tmp_folders[t]
+
+    def __exit__(self, kind: type[BaseException] | None, exc: BaseException | None,
+                 tb: TracebackType | None) -> None:  # fmt: skip
+        with signals_held():
+            try:
+                if kind is None:
+                    self._publish()
+            finally:
+                self._discard()
+
+    def _publish(self) -> None:
+        for target, tmp in self._tmp_files.items():
+            publish(tmp, target)
+        for target, tmp in self._tmp_folders.items():
+            if not target.exists():
+                os.replace(tmp, target)
+                continue
+            for f in sorted(tmp.iterdir()):
+                os.replace(f, target / f.name)
+
+    def _discard(self) -> None:
+        for tmp in self._tmp_files.values():
+            tmp.unlink(missing_ok=True)
+        for tmp in self._tmp_folders.values():
+            shutil.rmtree(tmp, ignore_errors=True)
 
 
 def write_text(path: str | os.PathLike, text: str) -> None:

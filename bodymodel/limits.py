@@ -56,7 +56,7 @@ def check_allocation(n_bytes: float, what: str) -> None:
 
     Args:
         n_bytes: the bytes the job's arrays would take.
-        what: what they hold, for the message ("a storyboard of 100000001 frames").
+        what: what they hold, for the message ("a storyboard").
 
     Raises:
         InputError: naming the size, the bound and how to raise it.
@@ -79,7 +79,7 @@ def check_motion_frames(n_frames: float, what: str) -> None:
 
     ``what`` names it for the message, for example "a storyboard".
     """
-    check_allocation(float(n_frames) * MOTION_BYTES_PER_FRAME, f"{what} of {n_frames:.0f} frames")
+    check_allocation(float(n_frames) * MOTION_BYTES_PER_FRAME, f"{what} ({n_frames:.0f} frames)")
 
 
 def check_fps(fps: float, what: str = "fps", bounds: tuple[float, float] = FPS_MOTION) -> float:

@@ -45,9 +45,12 @@ from scipy.spatial.transform import Rotation
 
 from bodymodel.errors import InputError
 from bodymodel.fileio import load_json, write_text
+from bodymodel.limits import check_fps
 from bodymodel.skeleton import HINGE_NAMES, HINGE_QPOS, HINGES, NQ, ROOT_POS, ROOT_QUAT
 
 FORMAT = "hitogata-poses"
+MAX_FRAME = 2**31 - 1
+"""The largest frame number a pose may have."""
 
 
 @dataclass(frozen=True)
@@ -137,8 +140,12 @@ def parse_poses(doc: object, source: str = "poses") -> PoseSet:
     entries = doc.get("poses", doc.get("keyframes"))
     if not isinstance(entries, list):
         raise InputError(f'{source}: needs a list under "poses" (or "keyframes")')
+    if "format" in doc and doc["format"] != FORMAT:
+        raise InputError(f"{source}: format is {doc['format']!r}, expected {FORMAT!r}")
     fps = doc.get("fps")
-    fps = None if fps is None else _number(fps, f"{source}: fps")
+    fps = None if fps is None else check_fps(_number(fps, f"{source}: fps"), f"{source}: fps")
+    if doc.get("height_m") is not None:
+        _stature(doc["height_m"], source)
     frames, rows, has_root, weights = [], [], [], []
     for k, entry in enumerate(entries):
         where = f"{source}: pose {k}"
@@ -151,6 +158,12 @@ def parse_poses(doc: object, source: str = "poses") -> PoseSet:
         frame = entry.get("frame")
         if isinstance(frame, bool) or not isinstance(frame, int):
             raise InputError(f'{where}: "frame" must be an integer, got {frame!r}')
+        if not 0 <= frame <= MAX_FRAME:
+            raise InputError(f'{where}: "frame" must be from 0 to {MAX_FRAME}, got {frame}')
+        if "root_quat_wxyz" in entry and "root_orientation_deg" in entry:
+            raise InputError(
+                f"{where}: give root_quat_wxyz or root_orientation_deg, not both"
+            )
         q = np.zeros(NQ)
         q[3] = 1.0
         if "root_position_m" in entry:
@@ -227,9 +240,14 @@ def pose_file_height(path: str | os.PathLike) -> float | None:
     doc = load_json(p)
     if not isinstance(doc, dict) or doc.get("height_m") is None:
         return None
-    h = _number(doc["height_m"], f"{p}: height_m")
+    return _stature(doc["height_m"], str(p))
+
+
+def _stature(value: object, source: str) -> float:
+    """A pose file's ``height_m``, checked to be a stature in metres (0.5-2.5)."""
+    h = _number(value, f"{source}: height_m")
     if not 0.5 <= h <= 2.5:
-        raise InputError(f"{p}: height_m must be a stature in metres (0.5-2.5), got {h}")
+        raise InputError(f"{source}: height_m must be a stature in metres (0.5-2.5), got {h:g}")
     return h
 
 

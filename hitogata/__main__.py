@@ -1,5 +1,3 @@
-import sys
+from hitogata.cli import entry
 
-from hitogata.cli import main
-
-sys.exit(main())
+entry()

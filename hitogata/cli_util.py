@@ -39,6 +39,8 @@ def add_command(
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--debug", action="store_true", help="show tracebacks of errors")
+    # the verb as errors name it: "render", "ica fit"
+    parser.set_defaults(verb=parser.prog.removeprefix("hitogata "))
     if run is not None:
         parser.set_defaults(run=run)
     return parser

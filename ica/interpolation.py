@@ -39,6 +39,7 @@ from scipy.spatial.transform import Rotation, Slerp
 
 from bodymodel.anthropometry import BodyParams
 from bodymodel.errors import InputError
+from bodymodel.limits import check_motion_frames
 from bodymodel.motion import Motion
 from bodymodel.poses import PoseSet
 from bodymodel.skeleton import NQ, ROOT_POS, ROOT_QUAT
@@ -176,6 +177,7 @@ def interpolate(
     at = np.round(fk).astype(np.int64)
     if len(at) > 1 and np.any(np.diff(at) == 0):
         raise InputError(f"at {fps:g} fps two keyframes fall on one frame; use a higher --fps")
+    check_motion_frames(float(at[-1]) + 1, f"the motion of this storyboard at {fps:g} fps")
     frames_out = np.arange(int(at[-1]) + 1)
     base = root_path(poses, frames_out, smooth, height, fk)
     theta_key = qpos_to_signals(poses.qpos, spec)

@@ -38,7 +38,7 @@ from typing import Any
 import cv2
 import numpy as np
 
-from bodymodel.camera.pinhole import Camera
+from bodymodel.camera.pinhole import Camera, check_user_camera
 from bodymodel.errors import InputError
 from bodymodel.fileio import require_file
 
@@ -113,8 +113,10 @@ def camera_from_extrinsics(name: str, size: Any, matrix: Any, distortion: Any, r
     if t.shape != (3,):
         raise InputError(f"{where}: translation must be 3 numbers, got {translation!r}")
     try:
-        return Camera(int(wh[0]), int(wh[1]), k[0, 0], k[1, 1], k[0, 2], k[1, 2], r.T, -r.T @ t,
-                      tuple(float(v) for v in d) if np.any(d) else ())  # fmt: skip
+        camera = Camera(int(wh[0]), int(wh[1]), k[0, 0], k[1, 1], k[0, 2], k[1, 2], r.T,
+                        -r.T @ t, tuple(float(v) for v in d) if np.any(d) else ())  # fmt: skip
+        check_user_camera(camera, "")
+        return camera
     except InputError as exc:
         raise InputError(f"{where}: {exc}") from None
 
@@ -142,6 +144,14 @@ def _read_toml(path: Path) -> list[CalibratedCamera]:
 
 
 def _read_yaml(path: Path) -> list[CalibratedCamera]:
+    try:
+        return _read_yaml_storage(path)
+    except (cv2.error, SystemError) as exc:  # OpenCV's parser on a damaged or empty file
+        kind = "empty" if path.stat().st_size == 0 else "not valid YAML or badly indented"
+        raise InputError(f"{path}: not a readable OpenCV YAML file ({kind})") from exc
+
+
+def _read_yaml_storage(path: Path) -> list[CalibratedCamera]:
     fs = cv2.FileStorage(str(path), cv2.FILE_STORAGE_READ | cv2.FILE_STORAGE_FORMAT_YAML)
     try:
         if not fs.isOpened():

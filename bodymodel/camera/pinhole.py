@@ -56,6 +56,7 @@ import numpy as np
 
 from bodymodel.errors import InputError
 from bodymodel.fileio import load_json, write_text
+from bodymodel.limits import check_image_size
 
 FORMAT = "hitogata-camera"
 CAMERA_NAME = "hitogata_cam"
@@ -429,7 +430,9 @@ class Camera:
         try:
             rotation = fields.rotation(position)
             dist = fields.distortion()
-            return cls(w, h, fx, fy, cx, cy, rotation, position, dist)
+            camera = cls(w, h, fx, fy, cx, cy, rotation, position, dist)
+            check_user_camera(camera, source)
+            return camera
         except InputError as exc:
             msg = str(exc)
             raise InputError(msg if msg.startswith(source) else f"{source}: {msg}") from None
@@ -565,4 +568,60 @@ def check_fits(camera: Camera, limit: mujoco.MjModel | tuple[int, int]) -> None:
         raise InputError(
             f"camera image {camera.width}x{camera.height} is larger than the renderer allows "
             f"({ow}x{oh}, the model's visual/global offwidth x offheight)"
+        )
+
+
+_LENS_RATIO = (0.25, 4.0)
+"""The range of (ideal radius / seen radius) a lens may map the image border to."""
+
+
+def check_user_camera(camera: Camera, source: str) -> None:
+    """Refuse a camera a user gave that no image can have: a side outside 16-8192 px,
+    or a lens distortion that cannot be undone over the image.
+
+    The distortion is checked by moving pixels on the border and the diagonals of the
+    image to the ideal pinhole image and back (``cv2.undistortPointsIter``, then
+    ``cv2.projectPoints``): each must land within 1 px of where it started.
+
+    Raises:
+        InputError: naming ``source`` (when not empty) and the figure.
+    """
+    import cv2
+
+    prefix = f"{source}: " if source else ""
+    w, h = camera.size
+    check_image_size(w, h, f"{prefix}the camera image")
+    if not camera.distortion:
+        return
+    t = np.linspace(0.0, 1.0, 17)
+    zero, one = np.zeros_like(t), np.ones_like(t)
+    x, y = t * (w - 1), t * (h - 1)
+    pixels = np.concatenate([np.c_[x, zero], np.c_[x, one * (h - 1)], np.c_[zero, y],
+                             np.c_[one * (w - 1), y], np.c_[x, y], np.c_[x, y[::-1]]])  # fmt: skip
+    k, d = camera.K, np.asarray(camera.distortion)
+    criteria = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 100, 1e-12)
+    with np.errstate(all="ignore"):
+        ideal = cv2.undistortPoints(pixels.reshape(-1, 1, 2), k, d, criteria=criteria)
+        rays = np.c_[ideal.reshape(-1, 2), np.ones(len(pixels))]
+        back = cv2.projectPoints(rays, np.zeros(3), np.zeros(3), k, d)[0].reshape(-1, 2)
+        err = np.linalg.norm(back - pixels, axis=1)
+    worst = float(np.nanmax(err)) if np.isfinite(err).any() else math.inf
+    coefs = ", ".join(f"{v:.4g}" for v in camera.distortion)
+    if not (np.isfinite(err).all() and worst <= 1.0):
+        raise InputError(
+            f"{prefix}the lens distortion ({coefs}) cannot be undone over the {w}x{h} image "
+            f"(a pixel moved to the ideal image and back lands {worst:.3g} px away); is it "
+            "the right calibration?"
+        )
+    # how far the lens moves the border from the centre: a real lens, within a few times
+    seen = np.hypot((pixels[:, 0] - camera.cx) / camera.fx, (pixels[:, 1] - camera.cy) / camera.fy)
+    ideal_r = np.hypot(*ideal.reshape(-1, 2).T)
+    far = seen > 0.25 * seen.max()
+    ratio = ideal_r[far] / seen[far]
+    if not (ratio.min() >= _LENS_RATIO[0] and ratio.max() <= _LENS_RATIO[1]):
+        bad = ratio.min() if ratio.min() < _LENS_RATIO[0] else ratio.max()
+        raise InputError(
+            f"{prefix}the lens distortion ({coefs}) moves the image border to {bad:.3g} times "
+            "its distance from the centre; no lens of the standard model does that (is it "
+            "the right calibration?)"
         )

@@ -164,6 +164,14 @@ def parse_amc_text(text: str, asf: Asf, where: str = "AMC") -> dict[str, np.ndar
         frames[-1][tok[0]] = tok[1:]
     if not frames:
         raise InputError(f"{where}: no frames (is it an AMC file?)")
+    first = set(frames[0])
+    for f, fr in enumerate(frames):
+        if set(fr) != first:
+            missing = sorted(first - set(fr)) or sorted(set(fr) - first)
+            raise InputError(
+                f"{where}: frame {f} gives {len(fr)} bones, frame 0 gives {len(first)} "
+                f"(differing: {', '.join(missing[:4])}); is the file cut short?"
+            )
     out: dict[str, np.ndarray] = {}
     sizes = {n: (len(asf.root_order) if n == "root" else len(b.dof)) for n, b in asf.bones.items()}
     for name, k in sizes.items():
@@ -173,7 +181,7 @@ def parse_amc_text(text: str, asf: Asf, where: str = "AMC") -> dict[str, np.ndar
         for f, fr in enumerate(frames):
             tok = fr.get(name)
             if tok is None:
-                continue  # a bone absent from a frame keeps its rest pose
+                continue  # a bone no frame gives keeps its rest pose
             if len(tok) != k:
                 raise InputError(
                     f"{where}: frame {f} gives {len(tok)} values for {name!r}, expected {k}"

@@ -41,6 +41,7 @@ from bodymodel.body import get_body
 from bodymodel.errors import InputError
 from bodymodel.fileio import require_file, write_text
 from bodymodel.formats.source_skeleton import Y_UP_TO_Z_UP, SourceSkeleton, guess_unit
+from bodymodel.limits import FPS_MOTION
 from bodymodel.motion import Motion
 from bodymodel.rotations import euler_xyz
 from bodymodel.skeleton import HINGE_QPOS, LINK_NAMES, LINKS, ROOT_POS, ROOT_QUAT
@@ -218,8 +219,9 @@ def _parse_motion(lines: list[str], n_channels: int, where: str) -> tuple[np.nda
         raise InputError(f"{where}: bad 'Frames:' or 'Frame Time:' value") from None
     if n_frames < 1:
         raise InputError(f"{where}: the file has no frames (Frames: {n_frames})")
-    if not (np.isfinite(dt) and dt > 0):
-        raise InputError(f"{where}: 'Frame Time:' must be positive, got {dt}")
+    lo, hi = 1.0 / FPS_MOTION[1], 1.0 / FPS_MOTION[0]
+    if not (np.isfinite(dt) and lo <= dt <= hi):
+        raise InputError(f"{where}: 'Frame Time:' must be {lo:g} to {hi:g} s, got {dt:g}")
     rows = [ln for ln in lines[k:] if ln.strip()]
     if len(rows) < n_frames:
         raise InputError(

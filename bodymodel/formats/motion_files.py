@@ -139,6 +139,8 @@ def load_motion_csv(path: str | os.PathLike) -> Motion:
         raise InputError(
             f"{p}: not a hitogata motion CSV (expected the header {CSV_COLUMNS[:4]}...)"
         )
+    if not any(ln.strip() for ln in lines[1:]):
+        raise InputError(f"{p}: has a header but no frames")
     try:
         table = np.loadtxt(io.StringIO("\n".join(lines[1:])), delimiter=",", ndmin=2)
         fps = float(meta.get("fps", "nan"))

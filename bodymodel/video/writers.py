@@ -19,8 +19,8 @@ from pathlib import Path
 import imageio_ffmpeg
 import numpy as np
 
-from bodymodel.errors import InputError
-from bodymodel.fileio import atomic_path, check_output_path, publish
+from bodymodel.errors import HitogataError, InputError
+from bodymodel.fileio import atomic_path, check_output_path, publish, signals_held
 
 VIDEO_SUFFIXES = (".mp4", ".gif")
 PNG_PATTERN = "frame_{:05d}.png"
@@ -122,20 +122,31 @@ class H264Writer(FrameWriter):
             raise
 
     def write(self, frame: np.ndarray) -> None:
-        self._gen.send(np.ascontiguousarray(frame))
+        try:
+            self._gen.send(np.ascontiguousarray(frame))
+        except OSError as exc:  # ffmpeg stopped: a full disk, a rate it refuses
+            detail = " ".join(str(exc).split())[-200:]
+            raise HitogataError(f"ffmpeg stopped while writing {self.path}: {detail}") from None
 
     def close(self) -> None:
         try:
-            self._gen.close()
+            try:
+                self._gen.close()
+            except OSError as exc:
+                detail = " ".join(str(exc).split())[-200:]
+                raise HitogataError(f"ffmpeg failed to finish {self.path}: {detail}") from None
             publish(self._tmp, self.path)
         finally:
             self._tmp.unlink(missing_ok=True)
 
     def abort(self) -> None:
-        try:
-            self._gen.close()
-        finally:
-            self._tmp.unlink(missing_ok=True)
+        with signals_held():
+            try:
+                self._gen.close()
+            except OSError:
+                pass  # ffmpeg had stopped already; what it wrote is dropped below
+            finally:
+                self._tmp.unlink(missing_ok=True)
 
 
 class GifWriter(FrameWriter):
@@ -185,6 +196,10 @@ class PngDirWriter(FrameWriter):
         self._n += 1
 
     def close(self) -> None:
+        with signals_held():
+            self._publish()
+
+    def _publish(self) -> None:
         try:
             if not self.folder.exists():
                 os.replace(self._tmp, self.folder)
@@ -197,7 +212,8 @@ class PngDirWriter(FrameWriter):
             shutil.rmtree(self._tmp, ignore_errors=True)
 
     def abort(self) -> None:
-        shutil.rmtree(self._tmp, ignore_errors=True)
+        with signals_held():
+            shutil.rmtree(self._tmp, ignore_errors=True)
 
 
 def output_kind(path: str | os.PathLike) -> str:

@@ -15,6 +15,7 @@ import numpy as np
 
 from bodymodel.camera.pinhole import Camera
 from bodymodel.errors import InputError
+from bodymodel.limits import check_allocation, check_image_size
 from bodymodel.poses import PoseSet
 from bodymodel.video import VideoReader
 from estimation.acquisition.keyframes import KeyframeRange, validate_keyframes
@@ -58,6 +59,7 @@ def read_frames(video: str | os.PathLike, camera: Camera, scale: float = 1.0,
     with VideoReader(video, scale=scale,
                      camera=camera if camera.distortion else None) as reader:  # fmt: skip
         small = camera.scaled(scale) if scale != 1.0 else camera
+        check_image_size(*small.size, f"the video at scale {scale:g}")
         if reader.size != small.size:
             raise InputError(
                 f"the camera is {small.width}x{small.height} but the video is "
@@ -67,6 +69,8 @@ def read_frames(video: str | os.PathLike, camera: Camera, scale: float = 1.0,
             rng = KeyframeRange(0, reader.n_frames, reader.n_frames)
         else:
             rng = validate_keyframes(keyframes, reader.n_frames, reader.fps)
+        check_allocation(4.0 * (rng.stop - rng.start) * small.width * small.height,
+                         f"{rng.stop - rng.start} frames of {small.width}x{small.height}")  # fmt: skip
         images = reader.read(rng.start, rng.stop)
         fps = reader.fps
     return EstimationFrames(images, fps, small, camera, rng)

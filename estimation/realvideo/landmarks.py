@@ -262,7 +262,7 @@ def load_landmarks(path: str | os.PathLike) -> Landmarks:
         )  # fmt: skip
     except InputError as exc:
         raise InputError(f"{path}: {exc}") from None
-    except (TypeError, ValueError) as exc:
+    except (TypeError, ValueError, IndexError, AttributeError, OverflowError) as exc:
         raise InputError(f"{path}: not a valid landmark file ({exc})") from None
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from bodymodel.fileio import check_output_path
+from hitogata import options as opt
 from hitogata.cli_util import Subparsers, add_command, refuse_overwrite
 
 
@@ -18,7 +19,7 @@ def register(sub: Subparsers) -> None:
     p.add_argument("--from", dest="source", required=True, metavar="CALIB",
                    help="calibration file (.toml, .yml, .yaml)")  # fmt: skip
     p.add_argument("--name", help="the camera to take (needed when the file has several)")
-    p.add_argument("--scale", type=float, default=1.0,
+    p.add_argument("--scale", type=opt.SCALE, default=1.0,
                    help="the video was resized by this factor from the calibrated images "
                    "(e.g. 0.5 for a 540x960 copy of a 1080x1920 camera; default 1)")  # fmt: skip
     p.add_argument("--video", help="check that the camera's image size is this video's")
@@ -30,11 +31,13 @@ def run(args: argparse.Namespace) -> int:
     from bodymodel.camera.calibration import pick_camera, read_calibration
     from bodymodel.camera.pinhole import camera_attitude
     from bodymodel.errors import InputError
+    from bodymodel.limits import check_image_size
 
     out = check_output_path(args.out, (".json",))
     refuse_overwrite(out, args.force)
     chosen = pick_camera(read_calibration(args.source), args.name)
     cam = chosen.camera if args.scale == 1.0 else chosen.camera.scaled(args.scale)
+    check_image_size(*cam.size, f"camera {chosen.name!r} scaled by {args.scale:g}")
     if args.video:
         from bodymodel.video import VideoReader
 

@@ -6,8 +6,8 @@ import argparse
 import json
 from typing import TYPE_CHECKING
 
-from bodymodel.errors import InputError
-from hitogata.cli_util import Subparsers, add_command, refuse_overwrite
+from hitogata import options as opt
+from hitogata.cli_util import Subparsers, add_command
 
 if TYPE_CHECKING:
     from estimation.refine import EstimateSettings
@@ -58,15 +58,15 @@ def _add_objective(
                    "Jacobian); nlopt: BOBYQA, derivative-free (default %(default)s)")  # fmt: skip
     p.add_argument("--fixed-base", action="store_true", help="the patent's fixed base for torques")
     p.add_argument(
-        "--alpha", type=float, default=d.alpha, help=f"torque weight (default {d.alpha})"
+        "--alpha", type=opt.WEIGHT, default=d.alpha, help=f"torque weight (default {d.alpha})"
     )
     p.add_argument(
-        "--beta", type=float, default=d.beta, help=f"luminance weight (default {d.beta})"
+        "--beta", type=opt.WEIGHT, default=d.beta, help=f"luminance weight (default {d.beta})"
     )
-    p.add_argument("--cover", type=float, default=d.cover,
+    p.add_argument("--cover", type=opt.WEIGHT, default=d.cover,
                    help="weight of the cover term: the person's pixels near a link that no "
                    f"link covers pay their distance (0: off; default {d.cover})")  # fmt: skip
-    p.add_argument("--robust", type=float, default=d.luminance_robust,
+    p.add_argument("--robust", type=opt.WEIGHT, default=d.luminance_robust,
                    help="robust luminance loss at this many standard deviations of the start's "
                    f"residuals (0: plain squares; default {d.luminance_robust})")  # fmt: skip
 
@@ -77,12 +77,12 @@ def _add_refinement(p: argparse.ArgumentParser, d: EstimateSettings) -> None:
                    help="links that keep the spline, comma-separated ('' refines every link; "
                    f"default {','.join(d.spline_links) or 'none'} without landmarks, "
                    f"{','.join(d.landmark_spline_links) or 'none'} with them)")  # fmt: skip
-    p.add_argument("--prior", type=float, default=d.prior,
+    p.add_argument("--prior", type=opt.WEIGHT, default=d.prior,
                    help=f"sensitivity-weighted pull towards the spline (default {d.prior})")  # fmt: skip
-    p.add_argument("--iterations", type=int, default=d.max_iter,
+    p.add_argument("--iterations", type=opt.ITERATIONS, default=d.max_iter,
                    help=f"iterations per link (default {d.max_iter})")  # fmt: skip
     p.add_argument(
-        "--passes", type=int, default=d.passes, help=f"sweeps over the levels (default {d.passes})"
+        "--passes", type=opt.PASSES, default=d.passes, help=f"sweeps over the levels (default {d.passes})"
     )
     p.add_argument("--no-self-check", action="store_true",
                    help="skip the self-check (inner keyframes held out in two folds to measure "
@@ -94,9 +94,9 @@ def _add_refinement(p: argparse.ArgumentParser, d: EstimateSettings) -> None:
                    "(for exact keyframes; see docs/benchmarks.md)")  # fmt: skip
     p.add_argument("--free-keys", action="store_true",
                    help="let keyframe values move (for hand-set keyframes a few degrees off)")  # fmt: skip
-    p.add_argument("--scale", type=float, default=1.0,
+    p.add_argument("--scale", type=opt.DOWNSCALE, default=1.0,
                    help="downscale the video (and camera) by this factor first (default 1)")  # fmt: skip
-    p.add_argument("--seed", type=int, default=0, help="seed (runs repeat exactly; default 0)")
+    p.add_argument("--seed", type=opt.SEED_VALUE, default=0, help="seed (runs repeat exactly; default 0)")
 
 
 def _add_landmarks(p: argparse.ArgumentParser, d: EstimateSettings) -> None:
@@ -104,13 +104,13 @@ def _add_landmarks(p: argparse.ArgumentParser, d: EstimateSettings) -> None:
     p.add_argument("--landmarks",
                    help="landmark file of hitogata landmarks for this video: the joints are "
                    "pulled to them and the person masks are the silhouette")  # fmt: skip
-    p.add_argument("--landmark-weight", type=float, default=d.landmark_weight,
+    p.add_argument("--landmark-weight", type=opt.WEIGHT, default=d.landmark_weight,
                    help=f"weight of the landmark term (default {d.landmark_weight:g}; the "
                    "luminance term is 1 at the start)")  # fmt: skip
-    p.add_argument("--direction-weight", type=float, default=d.landmark_direction_weight,
+    p.add_argument("--direction-weight", type=opt.WEIGHT, default=d.landmark_direction_weight,
                    help="weight of the 3D landmarks' bone directions (default "
                    f"{d.landmark_direction_weight:g})")  # fmt: skip
-    p.add_argument("--height", type=float,
+    p.add_argument("--height", type=opt.STATURE,
                    help="the person's stature in m (default: the keyframe file's height_m, "
                    "else 1.75)")  # fmt: skip
 
@@ -138,7 +138,7 @@ def run(args: argparse.Namespace) -> int:
     from bodymodel.anthropometry import BodyParams
     from bodymodel.body import get_body
     from bodymodel.camera.pinhole import Camera
-    from bodymodel.fileio import check_output_path, write_text
+    from bodymodel.fileio import OutputSet, check_output_path, write_text
     from bodymodel.formats.motion_files import save_motion_npz
     from bodymodel.motion import Motion
     from bodymodel.poses import load_poses, pose_file_height
@@ -146,11 +146,8 @@ def run(args: argparse.Namespace) -> int:
     from estimation.refine import EstimateSettings, estimate_motion
 
     out = check_output_path(args.out, (".npz",))
-    refuse_overwrite(out, args.force)
-    report = None
-    if args.report:
-        report = check_output_path(args.report, (".json",))
-        refuse_overwrite(report, args.force)
+    report = check_output_path(args.report, (".json",)) if args.report else None
+    outputs = OutputSet([out] + ([report] if report is not None else []), args.force)
     settings = EstimateSettings(method=args.method, luminance=args.luminance, reference=args.reference,
                                 optimizer=args.optimizer, fixed_base=args.fixed_base, alpha=args.alpha,
                                 beta=args.beta, prior=args.prior, max_iter=args.iterations,
@@ -178,18 +175,18 @@ def run(args: argparse.Namespace) -> int:
     height = args.height
     if height is None:
         height = pose_file_height(args.keyframes) or 1.75
-    if not 0.5 <= height <= 2.5:
-        raise InputError(f"--height must be a stature in metres (0.5-2.5), got {height:g}")
     body = get_body(BodyParams(height_m=height))
     res = estimate_motion(body, camera, video.images, local_frames(poses, rng), poses.qpos,
                           video.fps, settings,
                           progress=not args.quiet, landmarks=targets, person_masks=masks,
                           key_weights=poses.weights)  # fmt: skip
     motion = Motion.from_qpos(res.qpos, video.fps, body.params)
-    save_motion_npz(out, motion, start_frame=np.int64(rng.start),
-                    key_frames=np.asarray(poses.frames, np.int64), method=np.str_(args.method))  # fmt: skip
-    if report is not None:
-        write_text(report, json.dumps(res.report(), indent=1) + "\n")
+    with outputs:
+        save_motion_npz(outputs.path(out), motion, start_frame=np.int64(rng.start),
+                        key_frames=np.asarray(poses.frames, np.int64),
+                        method=np.str_(args.method))  # fmt: skip
+        if report is not None:
+            write_text(outputs.path(report), json.dumps(res.report(), indent=1) + "\n")
     if res.self_check is not None:
         print(res.self_check.summary())
     elif settings.self_check and settings.method != "spline" and not args.quiet:

@@ -7,6 +7,7 @@ import re
 from pathlib import Path
 
 from bodymodel.errors import InputError
+from hitogata import options as opt
 from hitogata.cli_util import ArgumentParser, Subparsers, add_command, refuse_overwrite
 
 MOTION_SUFFIXES = (".npz", ".csv")
@@ -24,12 +25,12 @@ def register(sub: Subparsers) -> None:
     f.add_argument("motions", nargs="+", help="motion files (.npz, .csv, .bvh, .amc)")
     f.add_argument("--out", required=True, help="output ICA .npz")
     g = f.add_mutually_exclusive_group()
-    g.add_argument("--variance", type=float, default=0.9,
+    g.add_argument("--variance", type=opt.VARIANCE_SHARE, default=0.9,
                    help="cumulative variance share that sets the component count (default 0.9)")  # fmt: skip
-    g.add_argument("--components", type=int, help="the component count m itself")
+    g.add_argument("--components", type=opt.COUNT, help="the component count m itself")
     f.add_argument("--fun", choices=("tanh", "cube", "exp"), default="tanh",
                    help="g of the fixed-point update (default tanh)")  # fmt: skip
-    f.add_argument("--seed", type=int, default=0, help="FastICA random state (default 0)")
+    f.add_argument("--seed", type=opt.SEED_VALUE, default=0, help="FastICA random state (default 0)")
     f.add_argument("--algorithm", choices=("parallel", "deflation"), default="parallel",
                    help="symmetric (parallel, default) or one-by-one (deflation) FastICA")  # fmt: skip
     f.add_argument(
@@ -37,7 +38,7 @@ def register(sub: Subparsers) -> None:
     )
     f.add_argument("--root-tilt", action="store_true",
                    help="add the pelvis pitch and roll (rad, heading excluded) as signals")  # fmt: skip
-    f.add_argument("--fps", type=float,
+    f.add_argument("--fps", type=opt.FPS,
                    help="resample the motions to this rate first (Hz; CMU AMC is 120 Hz)")  # fmt: skip
     f.add_argument("--force", action="store_true", help="overwrite an existing file")
 
@@ -48,7 +49,7 @@ def register(sub: Subparsers) -> None:
     pl.add_argument("motion", nargs="?", help="motion to show (default: the motions fitted)")
     pl.add_argument("--out", required=True, help="output image (.png, .pdf, .svg)")
     pl.add_argument(
-        "--joints", type=int, default=8, help="how many of the most varying hinges to draw"
+        "--joints", type=opt.COUNT, default=8, help="how many of the most varying hinges to draw"
     )
     pl.add_argument("--force", action="store_true", help="overwrite an existing file")
 
@@ -75,7 +76,7 @@ def register(sub: Subparsers) -> None:
                     "hitogata ica isolate walk.npz --ica walk_ica.npz --component 1 --out c1.npz", run_isolate)  # fmt: skip
     i.add_argument("motion", help="motion file")
     i.add_argument("--ica", required=True, help="ICA .npz")
-    i.add_argument("--component", type=int, required=True, help="1-based component number")
+    i.add_argument("--component", type=opt.COUNT, required=True, help="1-based component number")
     i.add_argument("--out", required=True, help="output motion (.npz, .csv)")
     i.add_argument("--force", action="store_true", help="overwrite an existing file")
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from hitogata import options as opt
 from hitogata.cli_util import Subparsers, add_command, refuse_overwrite
 
 
@@ -25,13 +26,13 @@ def register(sub: Subparsers) -> None:
     p.add_argument("--map", dest="name_map",
                    help="name map: a built-in name (hitogata, mixamo, mocapbank, cmu, plain) "
                         "or a JSON file (default: detected from the joint names)")  # fmt: skip
-    p.add_argument("--fps", type=float, help="resample to this frame rate (Hz)")
-    p.add_argument("--source-fps", type=float,
+    p.add_argument("--fps", type=opt.FPS, help="resample to this frame rate (Hz)")
+    p.add_argument("--source-fps", type=opt.FPS,
                    help="capture rate of an .amc file, which does not store it (default 120)")  # fmt: skip
     p.add_argument(
-        "--height", type=float, default=1.75, help="our body's stature in m (default 1.75)"
+        "--height", type=opt.STATURE, default=1.75, help="our body's stature in m (default 1.75)"
     )
-    p.add_argument("--mass", type=float, default=70.0, help="our body's mass in kg (default 70)")
+    p.add_argument("--mass", type=opt.MASS, default=70.0, help="our body's mass in kg (default 70)")
     p.add_argument(
         "--sex", choices=("male", "female"), default="male", help="de Leva column (default male)"
     )

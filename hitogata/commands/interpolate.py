@@ -7,6 +7,7 @@ import argparse
 import numpy as np
 
 from bodymodel.errors import InputError
+from hitogata import options as opt
 from hitogata.cli_util import Subparsers, add_command, refuse_overwrite
 
 
@@ -29,7 +30,7 @@ def register(sub: Subparsers) -> None:
                    help="cubic splines instead of straight lines")  # fmt: skip
     p.add_argument(
         "--fps",
-        type=float,
+        type=opt.FPS,
         help="frame rate of the result (default the storyboard's, else the ICA's)",
     )
     p.add_argument("--out", required=True, help="output motion (.npz, .csv)")

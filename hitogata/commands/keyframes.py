@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from hitogata.cli_util import Subparsers, add_command, refuse_overwrite
+from hitogata import options as opt
+from hitogata.cli_util import Subparsers, add_command
 
 
 def register(sub: Subparsers) -> None:
@@ -23,13 +24,13 @@ def register(sub: Subparsers) -> None:
     cam = p.add_mutually_exclusive_group(required=True)
     cam.add_argument("--camera", help="the video's camera (.json, e.g. from hitogata camera)")
     cam.add_argument("--camera-out", help="no calibration: guess the camera and write it here")
-    p.add_argument("--focal", type=float,
+    p.add_argument("--focal", type=opt.FOCAL_PX,
                    help="with --camera-out: focal length in pixels (default the image's long "
                    "side)")  # fmt: skip
     which = p.add_mutually_exclusive_group(required=True)
-    which.add_argument("--every", type=int, help="a keyframe every K frames")
+    which.add_argument("--every", type=opt.SPACING, help="a keyframe every K frames")
     which.add_argument("--frames", help="keyframes at these frames, e.g. 0,12,40")
-    which.add_argument("--auto", type=int, metavar="N",
+    which.add_argument("--auto", type=opt.KEY_COUNT, metavar="N",
                        help="N characteristic frames: the extremes of the motion")  # fmt: skip
     p.add_argument("--height", default="1.75",
                    help="the person's stature in m (default 1.75), or 'floor' with a calibrated "
@@ -53,7 +54,7 @@ def run(args: argparse.Namespace) -> int:
 
     from bodymodel.camera.pinhole import Camera, camera_attitude
     from bodymodel.errors import InputError
-    from bodymodel.fileio import check_output_path
+    from bodymodel.fileio import OutputSet, check_output_path
     from bodymodel.poses import save_poses
     from estimation.realvideo import (
         FLOOR,
@@ -68,12 +69,12 @@ def run(args: argparse.Namespace) -> int:
             stature = float(args.height)
         except ValueError:
             raise InputError(f"--height must be metres or 'floor', got {args.height!r}") from None
+    if args.focal is not None and args.camera_out is None:
+        raise InputError("--focal sets the guessed camera's focal length: it needs --camera-out "
+                         "(a --camera file has its own)")  # fmt: skip
     out = check_output_path(args.out, (".json",))
-    refuse_overwrite(out, args.force)
-    cam_out = None
-    if args.camera_out:
-        cam_out = check_output_path(args.camera_out, (".json",))
-        refuse_overwrite(cam_out, args.force)
+    cam_out = check_output_path(args.camera_out, (".json",)) if args.camera_out else None
+    outputs = OutputSet([out] + ([cam_out] if cam_out is not None else []), args.force)
     lm = load_landmarks(args.landmarks)
     lm.check_video(args.video)
     frames = None if args.frames is None else tuple(_frame_list(args.frames))
@@ -88,12 +89,14 @@ def run(args: argparse.Namespace) -> int:
     if fit.from_floor:
         print(f"stature from the floor: {fit.height_m:.2f} m (the feet on z = 0; written to "
               f"{out} for hitogata estimate)")  # fmt: skip
+    with outputs:
+        if cam_out is not None:
+            fit.camera.save(outputs.path(cam_out))
+        save_poses(outputs.path(out), fit.poses(), fit.height_m)
     if cam_out is not None:
-        fit.camera.save(cam_out)
         z, pitch, roll = camera_attitude(fit.camera)
         print(f"wrote {cam_out}: guessed camera, focal {fit.camera.fx:.0f} px, {z:.2f} m above "
               f"the floor the feet stand on, pitch {pitch:+.1f} deg, roll {roll:+.1f} deg")  # fmt: skip
-    save_poses(out, fit.poses(), fit.height_m)
     rep = fit.reprojection_px
     worst = int(np.argmax(rep))
     print(f"wrote {out}: {len(fit.frames)} keyframes at frames {', '.join(map(str, fit.frames))}; "

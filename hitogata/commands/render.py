@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from hitogata import options as opt
 from hitogata.cli_util import Subparsers, add_command
 
 _EXAMPLE = (
@@ -21,22 +22,22 @@ def register(sub: Subparsers) -> None:
                    help="output: V.mp4, V.gif or a folder DIR/ for frame_00000.png ...")  # fmt: skip
     cam = p.add_argument_group("camera (default: a three-quarter front view framing the motion)")
     cam.add_argument("--camera", help="camera JSON file (size, intrinsics, pose)")
-    cam.add_argument("--azimuth", type=float,
+    cam.add_argument("--azimuth", type=opt.ANGLE,
                      help="deg, direction of the camera from the look-at point: 0 front (+x), "
                           "90 left side (+y), -90 right side")  # fmt: skip
     cam.add_argument(
-        "--elevation", type=float, help="deg above the horizontal (positive looks down)"
+        "--elevation", type=opt.ELEVATION, help="deg above the horizontal (positive looks down)"
     )
-    cam.add_argument("--distance", type=float, help="m from the look-at point")
-    cam.add_argument("--lookat", type=float, nargs=3, metavar=("X", "Y", "Z"), help="m, world")
-    cam.add_argument("--fovy", type=float, default=45.0, help="vertical field of view, deg (45)")
+    cam.add_argument("--distance", type=opt.DISTANCE, help="m from the look-at point")
+    cam.add_argument("--lookat", type=opt.POSITION, nargs=3, metavar=("X", "Y", "Z"), help="m, world")
+    cam.add_argument("--fovy", type=opt.FOVY, default=45.0, help="vertical field of view, deg (45)")
     cam.add_argument("--follow", action="store_true",
                      help="move the camera with the pelvis's horizontal path")  # fmt: skip
-    p.add_argument("--width", type=int, help="pixels (default 640; a camera file sets its own)")
-    p.add_argument("--height", type=int, help="pixels (default 480)")
-    p.add_argument("--fps", type=float, help="output frame rate (default: the motion's)")
+    p.add_argument("--width", type=opt.PIXELS, help="pixels (default 640; a camera file sets its own)")
+    p.add_argument("--height", type=opt.PIXELS, help="pixels (default 480)")
+    p.add_argument("--fps", type=opt.FPS, help="output frame rate (default: the motion's)")
     p.add_argument("--overlay", help="video to draw the body over, seen from --camera")
-    p.add_argument("--alpha", type=float, default=0.7, help="opacity of the body over --overlay")
+    p.add_argument("--alpha", type=opt.FRACTION, default=0.7, help="opacity of the body over --overlay")
     p.add_argument("--fast", action="store_true", help="no shadows, reflections or antialiasing")
     p.add_argument("--force", action="store_true", help="overwrite an existing output")
 

@@ -7,7 +7,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from bodymodel.errors import InputError
-from hitogata.cli_util import Subparsers, add_command, refuse_overwrite
+from hitogata import options as opt
+from hitogata.cli_util import Subparsers, add_command
 
 if TYPE_CHECKING:
     from bodymodel.motion import Motion
@@ -36,11 +37,11 @@ def register(sub: Subparsers) -> None:
         f"motion no mocap clip holds ({', '.join(f'procedural:{n}' for n in PROCEDURAL_NAMES)})",
     )
     p.add_argument("--out", required=True, help="output folder (created if its parent exists)")
-    p.add_argument("--every", type=int, default=15, help="keyframe spacing in frames (default 15)")
-    p.add_argument("--noise-deg", type=float, default=0.0,
+    p.add_argument("--every", type=opt.SPACING, default=15, help="keyframe spacing in frames (default 15)")
+    p.add_argument("--noise-deg", type=opt.NOISE_DEG, default=0.0,
                    help="standard deviation of the keyframe angle noise, deg (default 0)")  # fmt: skip
-    p.add_argument("--width", type=int, default=320, help="image width in pixels (default 320)")
-    p.add_argument("--height", type=int, default=240, help="image height in pixels (default 240)")
+    p.add_argument("--width", type=opt.PIXELS, default=320, help="image width in pixels (default 320)")
+    p.add_argument("--height", type=opt.PIXELS, default=240, help="image height in pixels (default 240)")
     p.add_argument(
         "--camera", help="camera JSON (default: a three-quarter view that frames the path)"
     )
@@ -48,30 +49,32 @@ def register(sub: Subparsers) -> None:
                    help="viewpoint of the framing camera: three-quarter (azimuth 35, elevation "
                    "10 deg, the default), front (0/5), side (90/5, the body's left), back "
                    "(180/5) or high (35/45)")  # fmt: skip
-    p.add_argument("--azimuth", type=float, metavar="DEG",
+    p.add_argument("--azimuth", type=opt.ANGLE, metavar="DEG",
                    help="azimuth of the framing camera, deg (0: in front of a body facing +x, "
                    "90: its left); overrides --view's")  # fmt: skip
-    p.add_argument("--elevation", type=float, metavar="DEG",
+    p.add_argument("--elevation", type=opt.ELEVATION, metavar="DEG",
                    help="elevation of the framing camera above the horizontal, deg (-90..90); "
                    "overrides --view's")  # fmt: skip
-    p.add_argument("--fps", type=float,
+    p.add_argument("--fps", type=opt.FPS,
                    help="resample the motion to this rate first (Hz); a procedural motion is "
                    "made at this rate (default 30)")  # fmt: skip
     p.add_argument("--mirror", action="store_true",
                    help="swap left and right (reflect the motion in the body's sagittal plane)")  # fmt: skip
     p.add_argument("--reverse", action="store_true", help="play the motion backwards")
-    p.add_argument("--speed", type=float, metavar="F",
+    p.add_argument("--speed", type=opt.SPEED, metavar="F",
                    help="play the motion F times faster at the same frame rate (0.5: half as "
                    "fast)")  # fmt: skip
-    p.add_argument("--frames", type=int,
+    p.add_argument("--frames", type=opt.FRAME_COUNT,
                    help="use only the first N frames (of the motion after --fps, --mirror, "
                    "--reverse and --speed, applied in that order)")  # fmt: skip
-    p.add_argument("--seed", type=int, default=0, help="seed of the keyframe noise (default 0)")
+    p.add_argument("--seed", type=opt.SEED_VALUE, default=0, help="seed of the keyframe noise (default 0)")
     p.add_argument("--lighting", choices=LIGHTINGS, default="lit",
                    help="lit (default: key and fill spotlights and a headlight, so a surface's "
                    "shading changes as it turns), flat (ambient light only) or directional "
                    "(the same lights, distant)")  # fmt: skip
-    p.add_argument("--force", action="store_true", help="overwrite an existing video in --out")
+    p.add_argument("--force", action="store_true",
+                   help="overwrite existing outputs in --out (without it, any of "
+                   "video.mp4, camera.json, keyframes.json, truth.npz there stops the run)")  # fmt: skip
 
 
 def _load(spec: str, fps: float | None) -> Motion:
@@ -89,8 +92,6 @@ def _load(spec: str, fps: float | None) -> Motion:
 
 def view_angles(args: argparse.Namespace) -> tuple[float, float] | None:
     """(azimuth, elevation) in deg of the framing camera, or None for the default."""
-    import math
-
     if args.view is None and args.azimuth is None and args.elevation is None:
         return None
     if args.camera:
@@ -99,42 +100,31 @@ def view_angles(args: argparse.Namespace) -> tuple[float, float] | None:
 
     azimuth, elevation = VIEWS[args.view or "three-quarter"]
     if args.azimuth is not None:
-        if not math.isfinite(args.azimuth):
-            raise InputError(f"--azimuth must be a finite number of degrees, got {args.azimuth}")
         azimuth = args.azimuth
     if args.elevation is not None:
-        if not (math.isfinite(args.elevation) and abs(args.elevation) < 90):
-            raise InputError(f"--elevation must be within (-90, 90) deg, got {args.elevation}")
         elevation = args.elevation
     return azimuth, elevation
+
+
+OUTPUT_NAMES = ("video.mp4", "camera.json", "keyframes.json", "truth.npz")
+"""The files ``synth`` writes in its folder."""
 
 
 def run(args: argparse.Namespace) -> int:
     import sys
 
     from bodymodel.camera.pinhole import Camera
+    from bodymodel.fileio import OutputSet
     from bodymodel.variants import mirror, retime, reverse
     from estimation.synthetic import framing_camera, synthesise
 
-    if args.every < 1:
-        raise InputError(f"--every must be at least 1, got {args.every}")
-    if not args.noise_deg >= 0:
-        raise InputError(f"--noise-deg must be >= 0, got {args.noise_deg}")
-    if args.width < 16 or args.height < 16:
-        raise InputError(f"the image must be at least 16x16 pixels, got {args.width}x{args.height}")
-    if args.fps is not None and not (args.fps > 0 and args.fps < float("inf")):
-        raise InputError(f"--fps must be a positive number, got {args.fps}")
-    if args.speed is not None and not (args.speed > 0 and args.speed < float("inf")):
-        raise InputError(f"--speed must be a positive number, got {args.speed}")
-    if args.frames is not None and args.frames < 2:
-        raise InputError(f"--frames must be at least 2, got {args.frames}")
+    if args.width % 2 or args.height % 2:
+        raise InputError(
+            f"H.264 MP4 needs an even width and height, got {args.width}x{args.height}"
+        )
     view = view_angles(args)
     out = Path(args.out)
-    if not out.parent.is_dir():
-        raise InputError(f"output folder {out.parent} does not exist")
-    if out.exists() and not out.is_dir():
-        raise InputError(f"{out} exists and is not a folder")
-    refuse_overwrite(out / "video.mp4", args.force)
+    outputs = OutputSet([], args.force, folders={out: OUTPUT_NAMES})
     motion = _load(args.motion, args.fps)
     if args.mirror:
         motion = mirror(motion)
@@ -149,12 +139,12 @@ def run(args: argparse.Namespace) -> int:
     camera = Camera.load(args.camera) if args.camera else None
     if view is not None:
         camera = framing_camera(motion, args.width, args.height, *view)
-    out.mkdir(exist_ok=True)
-    res = synthesise(motion, out, every=args.every, noise_deg=args.noise_deg, width=args.width,
-                     height=args.height, camera=camera, seed=args.seed, lighting=args.lighting,
-                     progress=sys.stderr.isatty())  # fmt: skip
+    with outputs:
+        res = synthesise(motion, outputs.folder(out), every=args.every, noise_deg=args.noise_deg,
+                         width=args.width, height=args.height, camera=camera, seed=args.seed,
+                         lighting=args.lighting, progress=sys.stderr.isatty())  # fmt: skip
     occluded = (res.visibility[:, 1:] < 0.3).mean() * 100
-    print(f"wrote {res.video} ({motion.n_frames} frames, {motion.fps:g} fps), {res.camera.name}, "
-          f"{res.keyframes.name} ({len(res.key_frames)} keyframes), {res.truth.name}; "
+    print(f"wrote {out / 'video.mp4'} ({motion.n_frames} frames, {motion.fps:g} fps), "
+          f"camera.json, keyframes.json ({len(res.key_frames)} keyframes), truth.npz in {out}; "
           f"links under 30% visible in {occluded:.0f}% of link-frames")  # fmt: skip
     return 0

@@ -35,6 +35,7 @@ def register(sub: Subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     from bodymodel.body import get_body
     from bodymodel.dynamics.inverse import inverse_dynamics, save_torques
+    from bodymodel.errors import InputError
     from bodymodel.fileio import check_output_path, require_file
     from bodymodel.formats.motion_files import load_motion
     from bodymodel.skeleton import HINGE_DOF, JOINT_NAMES, hinge_slice
@@ -44,6 +45,10 @@ def run(args: argparse.Namespace) -> int:
     motion = load_motion(require_file(args.motion))
     body = get_body(motion.body)
     torques = inverse_dynamics(body, motion, args.fixed_base, args.method)
+    if not np.isfinite(torques.tau).all():
+        f = int(np.argwhere(~np.isfinite(torques.tau))[0, 0])
+        raise InputError(f"the torques of {args.motion} are not finite (frame {f + 1}): its "
+                         "accelerations are too large for the body's dynamics")  # fmt: skip
     save_torques(out, torques)
 
     base = "fixed base" if args.fixed_base else "floating base"

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from hitogata import options as opt
 from hitogata.cli_util import Subparsers, add_command
 
 
@@ -16,10 +17,10 @@ def register(sub: Subparsers) -> None:
         run,
     )
     p.add_argument("motion", help="motion file (.npz, .csv, .bvh, .amc)")
-    p.add_argument("--speed", type=float, default=1.0, help="playback speed factor (default 1)")
+    p.add_argument("--speed", type=opt.SPEED, default=1.0, help="playback speed factor (default 1)")
     p.add_argument("--loop", action="store_true", help="start again after the last frame")
     p.add_argument("--camera", help="camera JSON file to look through (default: track the pelvis)")
-    p.add_argument("--exit-after", type=float, metavar="S",
+    p.add_argument("--exit-after", type=opt.SECONDS, metavar="S",
                    help="close the viewer after S seconds (scripts, tests)")  # fmt: skip
     p.add_argument("--frames-to-file", metavar="F.json",
                    help="record the frames shown and keys received to F.json on exit")  # fmt: skip

@@ -126,7 +126,7 @@ def test_landmark_file_errors(cam01: Landmarks, tmp_path: Path) -> None:
             load_landmarks(path)
         assert "bad.npz" in str(info.value) and "\n" not in str(info.value)
     (tmp_path / "text.npz").write_text("not a zip")
-    with pytest.raises(InputError, match=r"not a readable \.npz"):
+    with pytest.raises(InputError, match=r"not an \.npz file"):
         load_landmarks(tmp_path / "text.npz")
     with pytest.raises(InputError, match="fps must be a positive"):
         replace(cam01, fps=0.0)
