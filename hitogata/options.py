@@ -17,10 +17,10 @@ from bodymodel.limits import FPS_OPTION, IMAGE_SIZE, SEED
 def _range_text(lo: float, hi: float, lo_open: bool, hi_open: bool, unit: str) -> str:
     if hi == math.inf:
         return f"{'above' if lo_open else 'at least'} {lo:g}{unit}"
-    left = "above" if lo_open else "from"
-    right = "below" if hi_open else "to"
-    if left == "from" and right == "to":
+    if not (lo_open or hi_open):
         return f"between {lo:g} and {hi:g}{unit}"
+    left = "above" if lo_open else "at least"
+    right = "below" if hi_open else "up to"
     return f"{left} {lo:g} and {right} {hi:g}{unit}"
 
 

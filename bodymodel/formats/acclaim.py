@@ -164,6 +164,9 @@ def parse_amc_text(text: str, asf: Asf, where: str = "AMC") -> dict[str, np.ndar
         frames[-1][tok[0]] = tok[1:]
     if not frames:
         raise InputError(f"{where}: no frames (is it an AMC file?)")
+    unknown = sorted({n for fr in frames for n in fr} - set(asf.bones))
+    if unknown:
+        raise InputError(f"{where}: bones not in the ASF: {', '.join(unknown)} (wrong --asf?)")
     first = set(frames[0])
     for f, fr in enumerate(frames):
         if set(fr) != first:
@@ -188,9 +191,6 @@ def parse_amc_text(text: str, asf: Asf, where: str = "AMC") -> dict[str, np.ndar
                 )
             vals[f] = _floats(tok, where)
         out[name] = vals
-    unknown = sorted({n for fr in frames for n in fr} - set(asf.bones))
-    if unknown:
-        raise InputError(f"{where}: bones not in the ASF: {', '.join(unknown)} (wrong --asf?)")
     return out
 
 

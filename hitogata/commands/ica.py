@@ -197,8 +197,10 @@ def parse_edits(gains: list[str], offsets: list[str], replaces: list[str]) -> li
         p = require_file(m.group(2))
         try:
             curve = np.load(p) if p.suffix == ".npy" else np.loadtxt(p, ndmin=1)
-        except (OSError, ValueError) as exc:
+        except Exception as exc:  # any reader failure: a damaged or foreign file
             raise InputError(f"{p}: cannot read a curve ({exc})") from None
+        if np.asarray(curve).dtype.kind not in "biuf":
+            raise InputError(f"{p}: a curve must hold numbers")
         edits.append(Replace(int(m.group(1)), np.asarray(curve, dtype=float).ravel()))
     return edits
 

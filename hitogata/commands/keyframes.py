@@ -66,9 +66,11 @@ def run(args: argparse.Namespace) -> int:
     stature: float | str = FLOOR
     if args.height.strip().lower() != FLOOR:
         try:
-            stature = float(args.height)
-        except ValueError:
-            raise InputError(f"--height must be metres or 'floor', got {args.height!r}") from None
+            stature = opt.STATURE(args.height)
+        except argparse.ArgumentTypeError:
+            raise InputError(
+                f"--height must be a stature from 0.5 to 2.5 m or 'floor', got {args.height!r}"
+            ) from None
     if args.focal is not None and args.camera_out is None:
         raise InputError("--focal sets the guessed camera's focal length: it needs --camera-out "
                          "(a --camera file has its own)")  # fmt: skip

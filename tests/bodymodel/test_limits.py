@@ -101,7 +101,7 @@ def test_output_set_folder(tmp_path: Path) -> None:
             (stage / n).write_text(n)
         assert not out.exists()
     assert sorted(p.name for p in out.iterdir()) == list(sorted(names))
-    with pytest.raises(InputError, match="truth.npz exist"):
+    with pytest.raises(InputError, match=r"truth\.npz exist"):
         OutputSet([], False, folders={out: names})
     (out / "truth.npz").unlink()
     (out / "video.mp4").unlink()

@@ -44,7 +44,11 @@ def files(tmp_path_factory) -> dict[str, Path]:
 
 
 def one_error_line(capsys, argv: list[str], match: str) -> None:
-    assert main(argv) == 2
+    try:
+        code = main(argv)
+    except SystemExit as exc:  # an option refused as it is parsed
+        code = exc.code
+    assert code == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and match in err[0], err
 
@@ -103,8 +107,8 @@ def test_interpolate_modes(files, capsys, mode: str) -> None:
 def test_bad_inputs_one_line_exit_2(files, capsys, tmp_path) -> None:
     walk, ica = str(files["walk"]), str(files["ica"])
     out = str(tmp_path / "x.npz")
-    one_error_line(capsys, ["ica", "fit", walk, "--out", out, "--variance", "0"], "(0, 1]")
-    one_error_line(capsys, ["ica", "fit", walk, "--out", out, "--variance", "1.2"], "(0, 1]")
+    one_error_line(capsys, ["ica", "fit", walk, "--out", out, "--variance", "0"], "above 0 and up to 1")
+    one_error_line(capsys, ["ica", "fit", walk, "--out", out, "--variance", "1.2"], "above 0 and up to 1")
     one_error_line(
         capsys, ["ica", "fit", walk, "--out", out, "--components", "31"], "more than the 30"
     )

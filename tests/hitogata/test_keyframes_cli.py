@@ -106,16 +106,24 @@ def test_keyframe_errors_are_one_line(inputs: dict, tmp_path: Path,
         ([str(CAM01), "--landmarks", lm, "--camera", str(full), "--every", "10"],
          "the camera is 1080x1920 but the video is 540x960"),
         ([str(CAM01), "--landmarks", lm, "--camera", cam, "--auto", "1"],
-         "--auto needs at least 2 keyframes"),
+         "argument --auto: must be a keyframe count from 2 to 100000, got 1"),
         ([str(CAM01), "--landmarks", lm, "--camera", cam, "--frames", "0,x"],
          "--frames must be comma-separated frame numbers"),
         ([str(CAM01), "--landmarks", lm, "--camera-out", str(tmp_path / "c.json"), "--every",
           "10", "--height", "floor"], "--height floor needs a calibrated camera"),
         ([str(CAM01), "--landmarks", lm, "--camera", cam, "--every", "10", "--height", "tall"],
-         "--height must be metres or 'floor'"),
+         "--height must be a stature from 0.5 to 2.5 m or 'floor'"),
+        ([str(CAM01), "--landmarks", lm, "--camera", cam, "--every", "10", "--height", "nan"],
+         "--height must be a stature from 0.5 to 2.5 m or 'floor', got 'nan'"),
+        ([str(CAM01), "--landmarks", lm, "--camera", cam, "--every", "10", "--focal", "900"],
+         "--focal sets the guessed camera's focal length: it needs --camera-out"),
     ]  # fmt: skip
     for argv, message in cases:
-        assert main(["keyframes", *argv, "--out", str(out)]) == 2
+        try:
+            code = main(["keyframes", *argv, "--out", str(out)])
+        except SystemExit as exc:  # an option refused as it is parsed
+            code = exc.code
+        assert code == 2
         err = capsys.readouterr().err
         assert message in err and len(err.strip().splitlines()) == 1, err
         assert not out.exists()

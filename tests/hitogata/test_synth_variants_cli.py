@@ -99,13 +99,13 @@ def test_names_in_the_help_match_the_registries(capsys: pytest.CaptureFixture[st
 @pytest.mark.parametrize(
     ("extra", "message"),
     [
-        (["--speed", "0"], "--speed must be a positive number"),
-        (["--speed", "nan"], "--speed must be a positive number"),
-        (["--elevation", "95"], "--elevation must be within (-90, 90) deg"),
-        (["--azimuth", "inf"], "--azimuth must be a finite number"),
+        (["--speed", "0"], "argument --speed: must be a speed factor between 0.01 and 100"),
+        (["--speed", "nan"], "argument --speed: must be a speed factor"),
+        (["--elevation", "95"], "argument --elevation: must be an elevation above -90 and below 90 deg"),
+        (["--azimuth", "inf"], "argument --azimuth: must be an angle between -3600 and 3600 deg, got inf"),
         (["--view", "front", "--camera", "c.json"], "--camera fixes the camera"),
-        (["--frames", "1"], "--frames must be at least 2"),
-        (["--fps", "-3"], "--fps must be a positive number"),
+        (["--frames", "1"], "argument --frames: must be a frame count from 2 to"),
+        (["--fps", "-3"], "argument --fps: must be a frame rate between 0.1 and 10000 fps, got -3"),
         (["--motion", "procedural:backflip"], "unknown procedural motion 'backflip'; valid names"),
         (["--motion", "procedural:jump", "--fps", "5"], "fps must be at least 10"),
     ],
@@ -116,7 +116,10 @@ def test_bad_input_one_line_exit_2(walk: Path, tmp_path: Path, extra: list[str],
     if extra[0] == "--motion":
         motion, extra = extra[1], extra[2:]
     capsys.readouterr()
-    code = main(["synth", motion, "--out", str(tmp_path / "o"), *SMALL, *extra])
+    try:
+        code = main(["synth", motion, "--out", str(tmp_path / "o"), *SMALL, *extra])
+    except SystemExit as exc:  # an option refused as it is parsed
+        code = exc.code
     err = capsys.readouterr().err.strip()
     assert code == 2
     assert len(err.splitlines()) == 1 and message in err, err

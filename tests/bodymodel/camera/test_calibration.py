@@ -176,3 +176,32 @@ def test_the_real_lab_calibration() -> None:
         assert len(cam.distortion) == 4
     (demo,) = read_calibration(DATA / "sports2d_Calib_demo.toml")
     assert demo.camera.size == (1768, 994) and demo.camera.distortion == ()
+
+
+@pytest.mark.parametrize(
+    ("distortion", "message"),
+    [
+        ((1e30, 0.0, 0.0, 0.0), r"moves the image border to 1\.32e-10 times"),
+        ((-1.0, 0.0, 0.0, 0.0), "cannot be undone over the 1080x1920 image"),
+    ],
+)
+def test_lens_that_no_image_can_have_is_refused(distortion: tuple, message: str) -> None:
+    from dataclasses import replace
+
+    from bodymodel.camera.pinhole import check_user_camera
+
+    real = read_calibration(DATA / "pose2sim_Calib.toml")[0].camera
+    check_user_camera(real, "Calib.toml")  # the shared calibration passes
+    with pytest.raises(InputError, match=message):
+        check_user_camera(replace(real, distortion=distortion), "cam.json")
+
+
+@pytest.mark.parametrize(
+    "text",
+    ["", "%YAML:1.0\ncamera_matrix: !!opencv-matrix\n   rows: 3\n  cols: 3\n", "{{{ [ not yaml"],
+)
+def test_damaged_yaml_is_one_error(tmp_path: Path, text: str) -> None:
+    path = tmp_path / "cam.yml"
+    path.write_text(text)
+    with pytest.raises(InputError, match=r"cam\.yml: not a readable OpenCV YAML file"):
+        read_calibration(path)
