@@ -473,6 +473,14 @@ def run_command(argv: Sequence[str], scratch: Path, io_dir: Path, env: dict[str,
     return Run(rc, stderr, child_alive, after_signal)
 
 
+def _terminal_signals() -> None:
+    """In the child before exec: SIGINT and SIGTERM at their defaults, as a command typed
+    at a terminal has them (a process started in the background of a script, like this
+    suite's own, inherits SIGINT ignored, and hitogata keeps an ignored signal ignored)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
 def _run_fresh(argv: Sequence[str], scratch: Path, io_dir: Path, env: dict[str, str],
                timeout_s: float, plan: SignalPlan | None,
                before: dict[str, str] | None) -> tuple[int, int | None, float | None]:  # fmt: skip
@@ -483,7 +491,8 @@ def _run_fresh(argv: Sequence[str], scratch: Path, io_dir: Path, env: dict[str, 
     with open(io_dir / "stdout", "wb") as out, open(io_dir / "stderr", "wb") as err:
         proc = subprocess.Popen(["/bin/sh", "-c", shell, "sh", *hitogata_command(), *argv],
                                 cwd=scratch, env=env, stdin=subprocess.DEVNULL, stdout=out,
-                                stderr=err, start_new_session=True)  # fmt: skip
+                                stderr=err, start_new_session=True,
+                                preexec_fn=_terminal_signals)  # fmt: skip
         try:
             if plan is not None:
                 sent = _deliver(proc, plan, scratch, before or {}, timeout_s)

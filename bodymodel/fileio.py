@@ -5,9 +5,6 @@ from __future__ import annotations
 import contextlib
 import json
 import os
-import shutil
-import signal
-import tempfile
 from collections.abc import Iterable, Iterator
 from pathlib import Path
 from types import TracebackType
@@ -15,13 +12,17 @@ from types import TracebackType
 import numpy as np
 
 from bodymodel.errors import InputError
+from bodymodel.temporaries import discard, publish, signals_held, temp_file, temp_folder
 
 
-def check_output_path(path: str | os.PathLike, suffixes: tuple[str, ...] | None = None) -> Path:
-    """Check that ``path`` can be written: its folder exists and is writable.
+def check_output_path(path: str | os.PathLike, suffixes: tuple[str, ...] | None = None,
+                      folder_ok: bool = False) -> Path:  # fmt: skip
+    """Check that ``path`` can be written: its folder exists and is writable, it is not
+    a folder (unless ``folder_ok``) and its name fits the file system.
 
     Raises:
-        InputError: for a missing or read-only folder, or a suffix not in ``suffixes``.
+        InputError: for a missing or read-only folder, a folder in the way, a name too
+            long, or a suffix not in ``suffixes``.
     """
     p = Path(path)
     if suffixes is not None and p.suffix.lower() not in suffixes:
@@ -34,55 +35,36 @@ def check_output_path(path: str | os.PathLike, suffixes: tuple[str, ...] | None 
         raise InputError(f"output folder {folder} does not exist")
     if not os.access(folder, os.W_OK):
         raise InputError(f"output folder {folder} cannot be written")
+    try:
+        name_max = os.pathconf(folder, "PC_NAME_MAX")
+    except (OSError, ValueError):
+        name_max = 255
+    # the temporary beside it is ".NAME.XXXXXXXX.SUFFIX"
+    if len(os.fsencode(p.name)) + len(os.fsencode(p.suffix)) + 10 > name_max:
+        raise InputError(
+            f"the output name {p.name[:40]}... is {len(os.fsencode(p.name))} bytes, too long "
+            f"for the file system (at most {name_max - 10 - len(os.fsencode(p.suffix))})"
+        )
+    if p.is_dir() and not folder_ok:
+        raise InputError(f"{p} is a folder; give a file name")
     return p
-
-
-def publish(tmp: Path, path: Path) -> None:
-    """Rename a finished temporary file onto ``path``, with the permissions a plain
-    ``open()`` would have given it (``mkstemp`` creates files readable by the owner only)."""
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp, 0o666 & ~umask)
-    os.replace(tmp, path)
 
 
 @contextlib.contextmanager
 def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     """Yield a temporary path beside ``path``; rename it onto ``path`` on success.
 
-    An interrupted or failed write leaves ``path`` as it was.
+    An interrupted or failed write leaves ``path`` as it was, and no temporary.
     """
     p = check_output_path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=p.suffix, dir=p.parent or ".")
-    os.close(fd)
-    tmp_path = Path(tmp)
+    tmp = None
     try:
-        yield tmp_path
-        with signals_held():
-            publish(tmp_path, p)
+        tmp = temp_file(p)
+        yield tmp
+        publish(tmp, p)
     finally:
-        with signals_held():
-            tmp_path.unlink(missing_ok=True)
-
-
-@contextlib.contextmanager
-def signals_held() -> Iterator[None]:
-    """Hold SIGINT and SIGTERM back while the body runs (they are delivered after it).
-
-    Used around the renames that publish outputs, so that a signal cannot leave half
-    of them published. Outside the main thread, or where the platform lacks
-    ``pthread_sigmask``, it does nothing.
-    """
-    held = (signal.SIGINT, signal.SIGTERM)
-    try:
-        old = signal.pthread_sigmask(signal.SIG_BLOCK, held)
-    except (AttributeError, ValueError, OSError):
-        yield
-        return
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+        if tmp is not None:
+            discard(tmp)
 
 
 class OutputSet:
@@ -135,9 +117,7 @@ class OutputSet:
         if t not in self.files:
             raise ValueError(f"{t} is not one of this set's outputs")
         if t not in self._tmp_files:
-            fd, tmp = tempfile.mkstemp(prefix=f".{t.name}.", suffix=t.suffix, dir=t.parent)
-            os.close(fd)
-            self._tmp_files[t] = Path(tmp)
+            self._tmp_files[t] = temp_file(t)
         return self._tmp_files[t]
 
     def folder(self, target: str | os.PathLike) -> Path:
@@ -146,8 +126,7 @@ class OutputSet:
         if t not in self.folders:
             raise ValueError(f"{t} is not one of this set's output folders")
         if t not in self._tmp_folders:
-            parent = t.resolve().parent
-            self._tmp_folders[t] = Path(tempfile.mkdtemp(prefix=f".{t.name}.", dir=parent))
+            self._tmp_folders[t] = temp_folder(t)
         return self._tmp_folders[t]
 
     def __exit__(self, kind: type[BaseException] | None, exc: BaseException | None,
@@ -157,23 +136,18 @@ class OutputSet:
                 if kind is None:
                     self._publish()
             finally:
-                self._discard()
+                for tmp in [*self._tmp_files.values(), *self._tmp_folders.values()]:
+                    discard(tmp)
 
     def _publish(self) -> None:
         for target, tmp in self._tmp_files.items():
             publish(tmp, target)
         for target, tmp in self._tmp_folders.items():
             if not target.exists():
-                os.replace(tmp, target)
+                publish(tmp, target)
                 continue
             for f in sorted(tmp.iterdir()):
                 os.replace(f, target / f.name)
-
-    def _discard(self) -> None:
-        for tmp in self._tmp_files.values():
-            tmp.unlink(missing_ok=True)
-        for tmp in self._tmp_folders.values():
-            shutil.rmtree(tmp, ignore_errors=True)
 
 
 def write_text(path: str | os.PathLike, text: str) -> None:

@@ -170,10 +170,11 @@ def parse_poses(doc: object, source: str = "poses") -> PoseSet:
             q[ROOT_POS] = _vector(entry["root_position_m"], 3, f"{where} root_position_m")
         if "root_quat_wxyz" in entry:
             quat = _vector(entry["root_quat_wxyz"], 4, f"{where} root_quat_wxyz")
-            norm = np.linalg.norm(quat)
-            if norm < 1e-9:
+            big = np.abs(quat).max()
+            if not big > 1e-9:
                 raise InputError(f"{where}: root_quat_wxyz is zero")
-            q[ROOT_QUAT] = quat / norm
+            quat = quat / big  # no overflow in the norm, whatever the scale
+            q[ROOT_QUAT] = quat / np.linalg.norm(quat)
         elif "root_orientation_deg" in entry:
             ypr = _vector(entry["root_orientation_deg"], 3, f"{where} root_orientation_deg")
             q[ROOT_QUAT] = Rotation.from_euler("ZYX", ypr, degrees=True).as_quat(scalar_first=True)

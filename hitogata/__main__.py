@@ -1,3 +1,3 @@
-from hitogata.cli import entry
+from hitogata.console import entry
 
 entry()

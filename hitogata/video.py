@@ -50,7 +50,7 @@ def check_video_output(path: str | os.PathLike, size: tuple[int, int], force: bo
     p = Path(path)
     if kind == "png":
         # frames go to a temporary folder beside the target, then into it
-        check_output_path(p)
+        check_output_path(p, folder_ok=True)
         if p.exists() and not p.is_dir():
             raise InputError(f"{p} is a file; PNG frames need a folder")
         if p.is_dir() and not os.access(p, os.W_OK):

@@ -162,6 +162,8 @@ def interpolate(
         raise InputError(f"unknown interpolation mode {mode!r}; use one of {', '.join(MODES)}")
     if ica is None and mode != "joint":
         raise InputError(f"mode {mode} needs an ICA")
+    if ica is not None:
+        ica.require_motion_signals()
     spec = ica.spec if ica is not None else SignalSpec()
     if spec.has_root and not poses.has_root.all():
         k = int(np.argmin(poses.has_root))

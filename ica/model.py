@@ -34,6 +34,7 @@ from bodymodel.arrays import readonly
 from bodymodel.errors import InputError
 from bodymodel.fileio import load_npz, save_npz
 from bodymodel.formats.motion_files import body_arrays, body_from_arrays
+from bodymodel.limits import check_fps
 from bodymodel.motion import Motion
 from ica.signals import SignalSpec, qpos_to_signals, signals_to_qpos
 
@@ -134,7 +135,14 @@ class MotionICA:
             if not np.isfinite(a).all():
                 raise InputError(f"ICA {name} has a non-finite value")
             object.__setattr__(self, name, readonly(a))
+        ev = np.asarray(self.eigenvalues, dtype=np.float64)
+        if ev.size and (ev < -_RANK_TOL * max(1.0, float(np.nanmax(np.abs(ev))))).any():
+            raise InputError("ICA eigenvalues must not be negative (a covariance's are not)")
+        if self.fps is not None:
+            check_fps(self.fps, "the ICA's fps")
         ts = np.zeros((0, n)) if self.train_signals is None else self.train_signals
+        if not np.isfinite(np.asarray(ts, dtype=np.float64)).all():
+            raise InputError("ICA train_signals have a non-finite value")
         tl = np.array([len(ts)]) if self.train_lengths is None else self.train_lengths
         object.__setattr__(self, "train_signals", readonly(np.reshape(ts, (-1, n))))
         object.__setattr__(self, "train_lengths", readonly(tl, np.int64))
@@ -290,6 +298,19 @@ class MotionICA:
 
     # ---------------------------------------------------------------- transforms
 
+    def require_motion_signals(self) -> None:
+        """Raise unless this ICA's signals are a motion's (hinges, optionally the root).
+
+        Raises:
+            InputError: for an ICA fitted on bare signals, or a file whose signal names
+                are no hitogata list.
+        """
+        if isinstance(self.spec, _BareSpec) or self.spec.size != self.n_signals:
+            raise InputError(
+                f"this ICA's {self.n_signals} signals are not a motion's hinge signals "
+                "(its signal_names are no hitogata list), so it cannot be applied to a motion"
+            )
+
     def signals_of(self, motion: Motion | np.ndarray) -> np.ndarray:
         """(T, n) signals of a motion on this ICA's body, or an (T, n) array as is.
 
@@ -297,11 +318,7 @@ class MotionICA:
             InputError: for a motion on another body, or an array of the wrong width.
         """
         if isinstance(motion, Motion):
-            if isinstance(self.spec, _BareSpec) or self.spec.size != self.n_signals:
-                raise InputError(
-                    f"this ICA's {self.n_signals} signals are not a motion's hinge signals "
-                    "(its signal_names are no hitogata list), so it cannot be applied to a motion"
-                )
+            self.require_motion_signals()
             if self.body is not None and motion.body != self.body:
                 raise InputError(
                     f"the motion is on another body ({motion.body}) than the ICA's ({self.body})"
@@ -390,6 +407,12 @@ class MotionICA:
         data = load_npz(path, required=keys)
         if str(data["format"]) != FORMAT:
             raise InputError(f"{path} is a {str(data['format'])!r} file, not an ICA ({FORMAT})")
+        if "version" in data:
+            v = np.asarray(data["version"]).reshape(-1)
+            version = int(v[0]) if v.size == 1 and v.dtype.kind in "iu" else -1
+            if not 1 <= version <= VERSION:
+                raise InputError(f"{path}: ICA format version {version}; this hitogata reads "
+                                 f"1 to {VERSION}")  # fmt: skip
         names = tuple(str(s) for s in data["signal_names"])
         try:
             spec: SignalSpec = SignalSpec.from_names(names)
@@ -400,18 +423,18 @@ class MotionICA:
                 mean=data["mean"], eigenvalues=data["eigenvalues"],
                 eigenvectors=data["eigenvectors"], unmixing_white=data["unmixing_white"],
                 basis=data["basis"], unmixing=data["unmixing"],
-                variance_explained=data["variance_explained"], fun=str(data["fun"]),
-                seed=int(data["seed"]), algorithm=str(data["algorithm"]),
-                converged=bool(data["converged"]), spec=spec,
+                variance_explained=data["variance_explained"], fun=str(data.get("fun", "tanh")),
+                seed=int(data.get("seed", 0)), algorithm=str(data.get("algorithm", "parallel")),
+                converged=bool(data.get("converged", True)), spec=spec,
                 body=body_from_arrays(data) if "height_m" in data else None,
-                fps=float(data["fps"]) if "fps" in data else None,
+                fps=check_fps(float(data["fps"]), "the ICA's fps") if "fps" in data else None,
                 train_signals=data.get("train_signals"), train_lengths=data.get("train_lengths"),
                 mean_root_height_m=(float(data["mean_root_height_m"])
                                     if "mean_root_height_m" in data else None),
             )  # fmt: skip
         except InputError as exc:
             raise InputError(f"{path}: {exc}") from None
-        except (TypeError, ValueError, IndexError) as exc:
+        except (TypeError, ValueError, IndexError, KeyError, OverflowError) as exc:
             raise InputError(f"{path}: not a valid ICA file ({exc})") from None
 
 

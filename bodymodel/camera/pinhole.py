@@ -56,7 +56,7 @@ import numpy as np
 
 from bodymodel.errors import InputError
 from bodymodel.fileio import load_json, write_text
-from bodymodel.limits import check_image_size
+from bodymodel.limits import ROOT_LIMIT_M, check_image_size
 
 FORMAT = "hitogata-camera"
 CAMERA_NAME = "hitogata_cam"
@@ -571,13 +571,18 @@ def check_fits(camera: Camera, limit: mujoco.MjModel | tuple[int, int]) -> None:
         )
 
 
+_FOCAL_RATIO = (0.05, 1000.0)
+"""Focal lengths a camera may have, in multiples of its image's long side: from a
+fisheye-wide 168 deg across the long side to a 0.06 deg telescope."""
 _LENS_RATIO = (0.25, 4.0)
 """The range of (ideal radius / seen radius) a lens may map the image border to."""
 
 
 def check_user_camera(camera: Camera, source: str) -> None:
     """Refuse a camera a user gave that no image can have: a side outside 16-8192 px,
-    or a lens distortion that cannot be undone over the image.
+    focal lengths outside 0.05 to 1000 times the long side, a principal point more than
+    an image away from the image, a position beyond 10 km, or a lens distortion that
+    cannot be undone over the image.
 
     The distortion is checked by moving pixels on the border and the diagonals of the
     image to the ideal pinhole image and back (``cv2.undistortPointsIter``, then
@@ -591,6 +596,24 @@ def check_user_camera(camera: Camera, source: str) -> None:
     prefix = f"{source}: " if source else ""
     w, h = camera.size
     check_image_size(w, h, f"{prefix}the camera image")
+    long_side = max(w, h)
+    lo, hi = _FOCAL_RATIO
+    focal = (min(camera.fx, camera.fy), max(camera.fx, camera.fy))
+    if not (lo * long_side <= focal[0] and focal[1] <= hi * long_side):
+        raise InputError(
+            f"{prefix}focal lengths {camera.fx:.4g} / {camera.fy:.4g} px are not those of a "
+            f"{w}x{h} camera ({lo:g} to {hi:g} times its long side, {long_side} px)"
+        )
+    if not (-w <= camera.cx <= 2 * w and -h <= camera.cy <= 2 * h):
+        raise InputError(
+            f"{prefix}the principal point ({camera.cx:.4g}, {camera.cy:.4g}) px is far off "
+            f"the {w}x{h} image"
+        )
+    if np.abs(camera.position).max() > ROOT_LIMIT_M:
+        raise InputError(
+            f"{prefix}the camera is {np.abs(camera.position).max():.4g} m from the origin, "
+            f"beyond {ROOT_LIMIT_M:g} m"
+        )
     if not camera.distortion:
         return
     t = np.linspace(0.0, 1.0, 17)

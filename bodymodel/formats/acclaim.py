@@ -29,7 +29,7 @@ from scipy.spatial.transform import Rotation
 
 from bodymodel.errors import InputError
 from bodymodel.fileio import require_file
-from bodymodel.formats.source_skeleton import Y_UP_TO_Z_UP, SourceSkeleton
+from bodymodel.formats.source_skeleton import Y_UP_TO_Z_UP, SourceSkeleton, check_channel_values
 
 CMU_FPS = 120.0
 
@@ -190,6 +190,7 @@ def parse_amc_text(text: str, asf: Asf, where: str = "AMC") -> dict[str, np.ndar
                     f"{where}: frame {f} gives {len(tok)} values for {name!r}, expected {k}"
                 )
             vals[f] = _floats(tok, where)
+        check_channel_values(vals, f"{where} ({name})")
         out[name] = vals
     return out
 
@@ -318,7 +319,10 @@ class _Joints:
 def read_asf(path: str | os.PathLike) -> Asf:
     """Read an ASF file."""
     p = require_file(path)
-    return parse_asf_text(p.read_text(errors="replace"), str(p))
+    try:
+        return parse_asf_text(p.read_text(errors="replace"), str(p))
+    except (IndexError, KeyError, ValueError) as exc:  # a damaged section
+        raise InputError(f"{p}: not a valid ASF file ({type(exc).__name__}: {exc})") from None
 
 
 def read_acclaim(
@@ -334,4 +338,8 @@ def read_acclaim(
     skel = read_asf(asf)
     p = require_file(amc)
     values = parse_amc_text(p.read_text(errors="replace"), skel, str(p))
-    return acclaim_skeleton(skel, values, fps)
+    try:
+        return acclaim_skeleton(skel, values, fps)
+    except (IndexError, KeyError, ValueError) as exc:
+        raise InputError(f"{asf}: its skeleton cannot drive {p} ({type(exc).__name__}: "
+                         f"{exc})") from None  # fmt: skip

@@ -40,7 +40,12 @@ from bodymodel.anthropometry import Geometry
 from bodymodel.body import get_body
 from bodymodel.errors import InputError
 from bodymodel.fileio import require_file, write_text
-from bodymodel.formats.source_skeleton import Y_UP_TO_Z_UP, SourceSkeleton, guess_unit
+from bodymodel.formats.source_skeleton import (
+    Y_UP_TO_Z_UP,
+    SourceSkeleton,
+    check_channel_values,
+    guess_unit,
+)
 from bodymodel.limits import FPS_MOTION
 from bodymodel.motion import Motion
 from bodymodel.rotations import euler_xyz
@@ -242,6 +247,7 @@ def _parse_motion(lines: list[str], n_channels: int, where: str) -> tuple[np.nda
     if not np.isfinite(values).all():
         f = int(np.argwhere(~np.isfinite(values))[0, 0])
         raise InputError(f"{where}: frame {f} holds a non-finite value")
+    check_channel_values(values, where)
     fps = 1.0 / dt
     # "Frame Time: 0.033332" means 30 Hz written with few digits, not 30.0012 Hz
     if abs(fps - round(fps)) < 1e-4 * fps:

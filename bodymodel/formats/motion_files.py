@@ -96,7 +96,9 @@ def load_motion_npz(path: str | os.PathLike) -> Motion:
             f"{path}: qpos has shape {qpos.shape}, but the body has nq = {NQ} "
             "(root position 3, quaternion 4, 30 hinges)"
         )
-    if "joint_names" in data and tuple(str(n) for n in data["joint_names"]) != HINGE_NAMES:
+    if "joint_names" in data and tuple(
+        str(n) for n in np.atleast_1d(data["joint_names"])
+    ) != HINGE_NAMES:
         raise InputError(f"{path}: its joint_names are not this body's 30 hinges")
     try:
         return Motion(qpos, scalar(data, "fps"), body_from_arrays(data))

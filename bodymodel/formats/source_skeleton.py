@@ -151,3 +151,23 @@ def guess_unit(leg_length: float) -> tuple[str, float]:
     if 300.0 <= leg_length < 3000.0:
         return "mm", 0.001
     return "unknown", float("nan")
+
+
+CHANNEL_LIMIT = 1e7
+"""The largest magnitude a mocap channel value may have: no rotation in degrees and no
+position in a file's unit (millimetres: 10 km) comes near it."""
+
+
+def check_channel_values(values: np.ndarray, where: str) -> None:
+    """Refuse (frames, channels) mocap values beyond :data:`CHANNEL_LIMIT`.
+
+    Raises:
+        InputError: naming the frame and the value.
+    """
+    big = np.abs(values) > CHANNEL_LIMIT
+    if big.any():
+        f, c = np.argwhere(big)[0]
+        raise InputError(
+            f"{where}: frame {f} holds {values[f, c]:.4g}, beyond the {CHANNEL_LIMIT:g} no "
+            "rotation (deg) or position a mocap file holds can reach"
+        )

@@ -9,9 +9,8 @@ synthetic test videos the estimator reads, :data:`PREVIEW` for ``hitogata render
 
 from __future__ import annotations
 
+import contextlib
 import os
-import shutil
-import tempfile
 from collections.abc import Iterable
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -20,7 +19,16 @@ import imageio_ffmpeg
 import numpy as np
 
 from bodymodel.errors import HitogataError, InputError
-from bodymodel.fileio import atomic_path, check_output_path, publish, signals_held
+from bodymodel.fileio import atomic_path, check_output_path
+from bodymodel.temporaries import (
+    add_cleanup,
+    discard,
+    drop_cleanup,
+    publish,
+    signals_held,
+    temp_file,
+    temp_folder,
+)
 
 VIDEO_SUFFIXES = (".mp4", ".gif")
 PNG_PATTERN = "frame_{:05d}.png"
@@ -99,26 +107,25 @@ class H264Writer(FrameWriter):
     ) -> None:
         self.path = Path(path)
         self.settings = settings
-        fd, tmp = tempfile.mkstemp(
-            prefix=f".{self.path.name}.", suffix=self.path.suffix, dir=self.path.parent
-        )
-        os.close(fd)
-        self._tmp = Path(tmp)
+        self._tmp = temp_file(self.path)
         try:
-            self._gen = imageio_ffmpeg.write_frames(
-                str(self._tmp),
-                size,
-                fps=fps,
-                codec="libx264",
-                pix_fmt_out=settings.pix_fmt,
-                quality=settings.quality,
-                macro_block_size=settings.macro_block_size,
-                ffmpeg_log_level="error",
-                output_params=settings.output_params(),
-            )
-            self._gen.send(None)
+            # start ffmpeg and list it for cleanup with no signal in between
+            with signals_held():
+                self._gen = imageio_ffmpeg.write_frames(
+                    str(self._tmp),
+                    size,
+                    fps=fps,
+                    codec="libx264",
+                    pix_fmt_out=settings.pix_fmt,
+                    quality=settings.quality,
+                    macro_block_size=settings.macro_block_size,
+                    ffmpeg_log_level="error",
+                    output_params=settings.output_params(),
+                )
+                add_cleanup(self, self._stop)
+                self._gen.send(None)
         except BaseException:
-            self._tmp.unlink(missing_ok=True)
+            self.abort()
             raise
 
     def write(self, frame: np.ndarray) -> None:
@@ -135,18 +142,25 @@ class H264Writer(FrameWriter):
             except OSError as exc:
                 detail = " ".join(str(exc).split())[-200:]
                 raise HitogataError(f"ffmpeg failed to finish {self.path}: {detail}") from None
+            drop_cleanup(self)
             publish(self._tmp, self.path)
         finally:
-            self._tmp.unlink(missing_ok=True)
+            self.abort()
+
+    def _stop(self) -> None:
+        """End ffmpeg, whatever state it is in."""
+        gen = getattr(self, "_gen", None)
+        if gen is not None:
+            with contextlib.suppress(OSError, ValueError, RuntimeError):
+                gen.close()
 
     def abort(self) -> None:
         with signals_held():
             try:
-                self._gen.close()
-            except OSError:
-                pass  # ffmpeg had stopped already; what it wrote is dropped below
+                self._stop()
             finally:
-                self._tmp.unlink(missing_ok=True)
+                drop_cleanup(self)
+                discard(self._tmp)
 
 
 class GifWriter(FrameWriter):
@@ -182,8 +196,7 @@ class PngDirWriter(FrameWriter):
 
     def __init__(self, folder: str | os.PathLike) -> None:
         self.folder = Path(folder)
-        parent = self.folder.resolve().parent
-        self._tmp = Path(tempfile.mkdtemp(prefix=f".{self.folder.name}.", dir=parent))
+        self._tmp = temp_folder(self.folder)
         self._n = 0
 
     def write(self, frame: np.ndarray) -> None:
@@ -197,23 +210,19 @@ class PngDirWriter(FrameWriter):
 
     def close(self) -> None:
         with signals_held():
-            self._publish()
-
-    def _publish(self) -> None:
-        try:
-            if not self.folder.exists():
-                os.replace(self._tmp, self.folder)
-                return
-            for old in self.folder.glob("frame_*.png"):
-                old.unlink()
-            for f in sorted(self._tmp.iterdir()):
-                os.replace(f, self.folder / f.name)
-        finally:
-            shutil.rmtree(self._tmp, ignore_errors=True)
+            try:
+                if not self.folder.exists():
+                    publish(self._tmp, self.folder)
+                    return
+                for old in self.folder.glob("frame_*.png"):
+                    old.unlink()
+                for f in sorted(self._tmp.iterdir()):
+                    os.replace(f, self.folder / f.name)
+            finally:
+                discard(self._tmp)
 
     def abort(self) -> None:
-        with signals_held():
-            shutil.rmtree(self._tmp, ignore_errors=True)
+        discard(self._tmp)
 
 
 def output_kind(path: str | os.PathLike) -> str:

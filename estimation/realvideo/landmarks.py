@@ -243,6 +243,8 @@ def load_landmarks(path: str | os.PathLike) -> Landmarks:
             file).
     """
     d = load_npz(path, REQUIRED_KEYS)
+    if "format" in d and str(d["format"]) != FORMAT:
+        raise InputError(f"{path} is a {str(d['format'])!r} file, not landmarks ({FORMAT})")
     try:
         version = int(d["format_version"])
         if version > FORMAT_VERSION:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from bodymodel.errors import InputError
 from hitogata.cli_util import Subparsers, add_command
 
 
@@ -17,5 +18,8 @@ def register(sub: Subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     from hitogata.demo import run_demo
 
-    run_demo(Path(args.out))
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise InputError(f"{out} exists and is not a folder; give a folder for the demo")
+    run_demo(out)
     return 0

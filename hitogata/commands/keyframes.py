@@ -42,11 +42,16 @@ def register(sub: Subparsers) -> None:
 
 def _frame_list(text: str) -> list[int]:
     from bodymodel.errors import InputError
+    from bodymodel.poses import MAX_FRAME
 
     try:
-        return [int(x) for x in text.split(",") if x.strip()]
+        frames = [int(x) for x in text.split(",") if x.strip()]
     except ValueError:
         raise InputError(f"--frames must be comma-separated frame numbers, got {text!r}") from None
+    bad = [f for f in frames if not 0 <= f <= MAX_FRAME]
+    if bad:
+        raise InputError(f"--frames must be frame numbers from 0 to {MAX_FRAME}, got {bad[0]}")
+    return frames
 
 
 def run(args: argparse.Namespace) -> int:

@@ -1,0 +1,129 @@
+"""Temporary outputs that no exit leaves behind, and signals held back while they change.
+
+Every temporary file or folder an output is written to is made here: beside its target,
+hidden (``.name.XXXXXXXX``), and entered in this process's list of temporaries in the
+same breath (with SIGINT and SIGTERM held back, so that no signal falls between making
+it and listing it). Publishing it (renaming it onto its target) or removing it takes it
+off the list. :func:`remove_all` removes whatever is still listed and runs the cleanups
+of what is still open (an ffmpeg encoder, say): the command line calls it on its way
+out, whatever the exit, so that a signal at any point leaves nothing behind.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import shutil
+import signal
+import tempfile
+import threading
+from collections.abc import Callable, Iterator
+from pathlib import Path
+
+_HELD = (signal.SIGINT, signal.SIGTERM)
+_LOCK = threading.Lock()
+_PATHS: dict[Path, bool] = {}
+"""Listed temporaries: path -> whether it is a folder."""
+_CLEANUPS: dict[int, Callable[[], None]] = {}
+"""Cleanups of open writers, by key."""
+
+
+@contextlib.contextmanager
+def signals_held() -> Iterator[None]:
+    """Hold SIGINT and SIGTERM back while the body runs (they are delivered after it).
+
+    Outside the main thread, or where the platform lacks ``pthread_sigmask``, it does
+    nothing.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    try:
+        old = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD)
+    except (AttributeError, ValueError, OSError):
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+def temp_file(target: Path) -> Path:
+    """A new, empty, listed temporary file beside ``target``, with its suffix (which
+    picks a writer's format)."""
+    with signals_held():
+        fd, name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=target.suffix,
+                                    dir=target.parent)  # fmt: skip
+        os.close(fd)
+        path = Path(name)
+        with _LOCK:
+            _PATHS[path] = False
+    return path
+
+
+def temp_folder(target: Path) -> Path:
+    """A new, empty, listed temporary folder beside ``target``."""
+    with signals_held():
+        path = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=target.resolve().parent))
+        with _LOCK:
+            _PATHS[path] = True
+    return path
+
+
+def publish(tmp: Path, target: Path) -> None:
+    """Rename the temporary ``tmp`` onto ``target`` and take it off the list.
+
+    A file gets the permissions a plain ``open()`` would have given it (``mkstemp``
+    makes files readable by the owner only), a folder those of ``mkdir``.
+    """
+    umask = os.umask(0)
+    os.umask(umask)
+    with signals_held():
+        os.chmod(tmp, (0o777 if tmp.is_dir() else 0o666) & ~umask)
+        os.replace(tmp, target)
+        with _LOCK:
+            _PATHS.pop(tmp, None)
+
+
+def discard(tmp: Path) -> None:
+    """Remove the temporary ``tmp`` (if it is still there) and take it off the list."""
+    with signals_held():
+        with _LOCK:
+            folder = _PATHS.pop(tmp, None)
+        if folder or (folder is None and tmp.is_dir()):
+            shutil.rmtree(tmp, ignore_errors=True)
+        else:
+            tmp.unlink(missing_ok=True)
+
+
+def add_cleanup(key: object, cleanup: Callable[[], None]) -> None:
+    """Run ``cleanup`` in :func:`remove_all` unless :func:`drop_cleanup` comes first."""
+    with _LOCK:
+        _CLEANUPS[id(key)] = cleanup
+
+
+def drop_cleanup(key: object) -> None:
+    """Forget the cleanup added for ``key``."""
+    with _LOCK:
+        _CLEANUPS.pop(id(key), None)
+
+
+def remove_all() -> None:
+    """Run the open writers' cleanups and remove every listed temporary."""
+    with _LOCK:
+        cleanups = list(_CLEANUPS.values())
+        _CLEANUPS.clear()
+    for cleanup in cleanups:
+        with contextlib.suppress(Exception):
+            cleanup()
+    with _LOCK:
+        paths = list(_PATHS)
+    for path in paths:
+        discard(path)
+
+
+def listed() -> list[Path]:
+    """The temporaries not yet published or removed (for tests)."""
+    with _LOCK:
+        return list(_PATHS)
