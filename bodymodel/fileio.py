@@ -12,7 +12,35 @@ from types import TracebackType
 import numpy as np
 
 from bodymodel.errors import InputError
-from bodymodel.temporaries import discard, publish, signals_held, temp_file, temp_folder
+from bodymodel.temporaries import (
+    discard,
+    publish,
+    signal_pending,
+    signals_held,
+    take_pending_signals,
+    temp_file,
+    temp_folder,
+)
+
+
+def check_name(path: Path) -> None:
+    """Refuse an output name the file system cannot hold, with the temporary beside it
+    (``.NAME.XXXXXXXX.SUFFIX``).
+
+    Raises:
+        InputError: for a name that is too long.
+    """
+    folder = path.parent if str(path.parent) else Path(".")
+    try:
+        name_max = os.pathconf(folder, "PC_NAME_MAX")
+    except (OSError, ValueError):
+        name_max = 255
+    size, extra = len(os.fsencode(path.name)), len(os.fsencode(path.suffix)) + 10
+    if size + extra > name_max:
+        raise InputError(
+            f"the output name {path.name[:40]}... is {size} bytes, too long for the file "
+            f"system (at most {name_max - extra})"
+        )
 
 
 def check_output_path(path: str | os.PathLike, suffixes: tuple[str, ...] | None = None,
@@ -25,6 +53,7 @@ def check_output_path(path: str | os.PathLike, suffixes: tuple[str, ...] | None 
             long, or a suffix not in ``suffixes``.
     """
     p = Path(path)
+    check_name(p)
     if suffixes is not None and p.suffix.lower() not in suffixes:
         raise InputError(
             f"unknown output extension {p.suffix or '(none)'!r} for {p}; use one of "
@@ -35,16 +64,6 @@ def check_output_path(path: str | os.PathLike, suffixes: tuple[str, ...] | None 
         raise InputError(f"output folder {folder} does not exist")
     if not os.access(folder, os.W_OK):
         raise InputError(f"output folder {folder} cannot be written")
-    try:
-        name_max = os.pathconf(folder, "PC_NAME_MAX")
-    except (OSError, ValueError):
-        name_max = 255
-    # the temporary beside it is ".NAME.XXXXXXXX.SUFFIX"
-    if len(os.fsencode(p.name)) + len(os.fsencode(p.suffix)) + 10 > name_max:
-        raise InputError(
-            f"the output name {p.name[:40]}... is {len(os.fsencode(p.name))} bytes, too long "
-            f"for the file system (at most {name_max - 10 - len(os.fsencode(p.suffix))})"
-        )
     if p.is_dir() and not folder_ok:
         raise InputError(f"{p} is a folder; give a file name")
     return p
@@ -61,7 +80,9 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     try:
         tmp = temp_file(p)
         yield tmp
-        publish(tmp, p)
+        with signals_held():
+            if not signal_pending():  # a signal that came first keeps the target as it was
+                publish(tmp, p)
     finally:
         if tmp is not None:
             discard(tmp)
@@ -93,6 +114,7 @@ class OutputSet:
         self.folders: dict[Path, tuple[str, ...]] = {}
         for folder, names in (folders or {}).items():
             f = Path(folder)
+            check_name(f)
             if f.exists() and not f.is_dir():
                 raise InputError(f"{f} exists and is not a folder")
             check_output_path(f / "x" if f.is_dir() else f)
@@ -133,8 +155,11 @@ class OutputSet:
                  tb: TracebackType | None) -> None:  # fmt: skip
         with signals_held():
             try:
-                if kind is None:
+                # a signal that came before the renames stops the job with nothing
+                # published; one that comes during them (microseconds) finds it done
+                if kind is None and not signal_pending():
                     self._publish()
+                    take_pending_signals()
             finally:
                 for tmp in [*self._tmp_files.values(), *self._tmp_folders.values()]:
                     discard(tmp)

@@ -49,6 +49,33 @@ def signals_held() -> Iterator[None]:
         signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
+def signal_pending() -> bool:
+    """Whether SIGINT or SIGTERM is held back and waiting (inside :func:`signals_held`)
+    and will stop the job when it is let through: its handler is the default, Python's
+    ``KeyboardInterrupt``, or one marked ``unwinds`` (the command line's)."""
+    try:
+        pending = set(signal.sigpending()) & set(_HELD)
+    except (AttributeError, OSError):
+        return False
+    for s in pending:
+        handler = signal.getsignal(s)
+        if handler in (signal.SIG_DFL, signal.default_int_handler) or getattr(
+            handler, "unwinds", False
+        ):
+            return True
+    return False
+
+
+def take_pending_signals() -> None:
+    """Drop any SIGINT or SIGTERM held back and waiting: for a job whose outputs were
+    published as the signal came, which has nothing left to stop."""
+    try:
+        while signal.sigtimedwait(_HELD, 0) is not None:
+            pass
+    except (AttributeError, OSError):
+        pass
+
+
 def temp_file(target: Path) -> Path:
     """A new, empty, listed temporary file beside ``target``, with its suffix (which
     picks a writer's format)."""

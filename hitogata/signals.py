@@ -66,6 +66,9 @@ def _on_signal(signum: int, frame: FrameType | None) -> None:
     raise Interrupted(signum)
 
 
+_on_signal.unwinds = True  # type: ignore[attr-defined]  # see bodymodel.temporaries
+
+
 def ignore() -> None:
     """Ignore SIGINT and SIGTERM from now on (for the teardown)."""
     for s in SIGNALS:

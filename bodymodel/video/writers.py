@@ -19,7 +19,7 @@ import imageio_ffmpeg
 import numpy as np
 
 from bodymodel.errors import HitogataError, InputError
-from bodymodel.fileio import atomic_path, check_output_path
+from bodymodel.fileio import atomic_path, check_name, check_output_path
 from bodymodel.temporaries import (
     add_cleanup,
     discard,
@@ -233,6 +233,7 @@ def output_kind(path: str | os.PathLike) -> str:
     """
     s = str(path)
     p = Path(s)
+    check_name(p)
     if s.endswith(("/", os.sep)) or p.is_dir():
         return "png"
     ext = p.suffix.lower()
