@@ -20,7 +20,6 @@ import threading
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
-_HELD = (signal.SIGINT, signal.SIGTERM)
 _LOCK = threading.Lock()
 _PATHS: dict[Path, bool] = {}
 """Listed temporaries: path -> whether it is a folder."""
@@ -28,52 +27,56 @@ _CLEANUPS: dict[int, Callable[[], None]] = {}
 """Cleanups of open writers, by key."""
 
 
+_hold = threading.local()
+_deferred: list[int] = []
+"""Signals that came while held, in order; sent again when the outermost hold ends."""
+
+
+def _depth() -> int:
+    return getattr(_hold, "depth", 0)
+
+
 @contextlib.contextmanager
 def signals_held() -> Iterator[None]:
-    """Hold SIGINT and SIGTERM back while the body runs (they are delivered after it).
+    """Hold SIGINT and SIGTERM back while the body runs; they take effect after it.
 
-    Outside the main thread, or where the platform lacks ``pthread_sigmask``, it does
-    nothing.
+    A signal is a process's, and the kernel may hand it to any thread (NumPy's BLAS
+    threads, ffmpeg's log readers), so masking it in one thread does not hold it. The
+    hold is kept here instead: a handler that cooperates (the command line's, see
+    :func:`defer`) asks whether a hold is on and, if so, leaves the signal here; the
+    outermost hold sends it again as it ends. Python's own ``KeyboardInterrupt`` handler
+    does not cooperate, so outside the command line a hold holds nothing.
     """
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    try:
-        old = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD)
-    except (AttributeError, ValueError, OSError):
-        yield
-        return
+    _hold.depth = _depth() + 1
     try:
         yield
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+        _hold.depth -= 1
+        main = threading.current_thread() is threading.main_thread()
+        if _hold.depth == 0 and _deferred and main:
+            signum = _deferred[0]
+            _deferred.clear()
+            signal.raise_signal(signum)
+
+
+def defer(signum: int) -> bool:
+    """For a signal handler: whether a hold is on in the main thread; if so the signal
+    is kept and sent again when the hold ends (the handler should then return)."""
+    if threading.current_thread() is not threading.main_thread() or _depth() == 0:
+        return False
+    _deferred.append(signum)
+    return True
 
 
 def signal_pending() -> bool:
-    """Whether SIGINT or SIGTERM is held back and waiting (inside :func:`signals_held`)
-    and will stop the job when it is let through: its handler is the default, Python's
-    ``KeyboardInterrupt``, or one marked ``unwinds`` (the command line's)."""
-    try:
-        pending = set(signal.sigpending()) & set(_HELD)
-    except (AttributeError, OSError):
-        return False
-    for s in pending:
-        handler = signal.getsignal(s)
-        if handler in (signal.SIG_DFL, signal.default_int_handler) or getattr(
-            handler, "unwinds", False
-        ):
-            return True
-    return False
+    """Whether SIGINT or SIGTERM came during the current hold and waits to take effect."""
+    return bool(_deferred)
 
 
 def take_pending_signals() -> None:
-    """Drop any SIGINT or SIGTERM held back and waiting: for a job whose outputs were
-    published as the signal came, which has nothing left to stop."""
-    try:
-        while signal.sigtimedwait(_HELD, 0) is not None:
-            pass
-    except (AttributeError, OSError):
-        pass
+    """Drop the signals that came during the current hold: for a job whose outputs were
+    published as a signal came, which has nothing left to stop."""
+    _deferred.clear()
 
 
 def temp_file(target: Path) -> Path:

@@ -1,7 +1,8 @@
 """SIGINT and SIGTERM: the job unwinds, its temporaries go, and it exits 130 or 143.
 
-Standard library only, so that :mod:`hitogata.console` can install the handlers before
-the heavy imports (MuJoCo, OpenCV, SciPy) start.
+Light imports only (the standard library and :mod:`bodymodel.temporaries`), so that
+:mod:`hitogata.console` can install the handlers before the heavy imports (MuJoCo,
+OpenCV, SciPy) start.
 
 A signal the process was started with ignored (a background job of a shell script,
 ``nohup``) stays ignored, as every Unix tool does.
@@ -15,6 +16,8 @@ import signal
 import threading
 from collections.abc import Iterator
 from types import FrameType
+
+from bodymodel.temporaries import defer
 
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
 _fired: list[int] = []
@@ -58,15 +61,14 @@ def _on_signal(signum: int, frame: FrameType | None) -> None:
     # The first signal unwinds the job; later ones are ignored, so that the teardown
     # (removing temporary files, closing ffmpeg and the renderer) prints nothing more.
     # One that lands in a finalizer is sent again a moment later, once it has run.
+    if defer(signum):  # outputs are being published: the signal takes effect after
+        return
     if _in_finalizer(frame):
         threading.Timer(0.05, os.kill, (os.getpid(), signum)).start()
         return
     ignore()
     _fired.append(signum)
     raise Interrupted(signum)
-
-
-_on_signal.unwinds = True  # type: ignore[attr-defined]  # see bodymodel.temporaries
 
 
 def ignore() -> None:

@@ -10,6 +10,7 @@ synthetic test videos the estimator reads, :data:`PREVIEW` for ``hitogata render
 from __future__ import annotations
 
 import contextlib
+import logging
 import os
 from collections.abc import Iterable
 from dataclasses import dataclass, replace
@@ -148,11 +149,17 @@ class H264Writer(FrameWriter):
             self.abort()
 
     def _stop(self) -> None:
-        """End ffmpeg, whatever state it is in."""
+        """End ffmpeg, whatever state it is in (without imageio-ffmpeg's warning that
+        an aborted video has no frames)."""
         gen = getattr(self, "_gen", None)
         if gen is not None:
-            with contextlib.suppress(OSError, ValueError, RuntimeError):
-                gen.close()
+            log = logging.getLogger("imageio_ffmpeg")
+            quiet, log.disabled = log.disabled, True
+            try:
+                with contextlib.suppress(OSError, ValueError, RuntimeError):
+                    gen.close()
+            finally:
+                log.disabled = quiet
 
     def abort(self) -> None:
         with signals_held():
