@@ -1,4 +1,4 @@
-"""The command line's promise on the quick subset of the fuzz suite (``benchmarks/fuzz_cases.py``):
+"""The command line's promise on the quick subset of the fuzz suite (``benchmarks/fuzz/``):
 bad input ends in one ``hitogata VERB: error:`` line and exit 2, never a traceback or a
 warning; outputs are whole or absent, never replaced without --force; SIGINT and SIGTERM
 exit 130 and 143 leaving nothing behind.
@@ -20,7 +20,7 @@ from pathlib import Path
 
 import pytest
 
-from benchmarks.fuzz_cases import (
+from benchmarks.fuzz import (
     SCRATCH,
     Case,
     Fixtures,

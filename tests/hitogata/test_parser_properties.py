@@ -4,7 +4,7 @@ never another exception.
 
 Inputs are made by Hypothesis (derandomized, so runs repeat): documents built field by
 field from odd values (NaN, infinities, 1e300, huge integers, strings, wrong lengths) and
-seeded damage to valid files (the mutators of ``benchmarks/fuzz_cases.py``).
+seeded damage to valid files (the mutators of ``benchmarks/fuzz/mutations.py``).
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
-from benchmarks.fuzz_cases import (
+from benchmarks.fuzz import (
     CAM01_VIDEO,
     MEDIAPIPE_REF,
     MOTIONS,

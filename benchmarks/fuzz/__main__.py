@@ -1,5 +1,5 @@
 """Fuzz the command line's promise: one-line errors, exit codes, atomic outputs, --force,
-and clean interrupts (the cases and the rules: :mod:`benchmarks.fuzz_cases`).
+and clean interrupts (the cases and the rules: :mod:`benchmarks.fuzz`).
 
 Every case runs ``hitogata`` as a subprocess, in a scratch folder of its own, with a
 timeout, two at a time. Prints one row per verb: the cases, the clean ones and the count
@@ -34,19 +34,10 @@ from collections.abc import Iterator, Sequence
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 
-from benchmarks.fuzz_cases import (
-    CLASS_HELP,
-    CLASSES,
-    Case,
-    StepResult,
-    Zygote,
-    all_cases,
-    build_fixtures,
-    quick_cases,
-    run_case,
-    snapshot,
-    wipe,
-)
+from benchmarks.fuzz.fixtures import build_fixtures
+from benchmarks.fuzz.rules import CLASS_HELP, CLASSES, Case, StepResult, snapshot
+from benchmarks.fuzz.runner import Zygote, run_case, wipe
+from benchmarks.fuzz.suite import all_cases, quick_cases
 
 SHORT = {
     "traceback": "trace",
