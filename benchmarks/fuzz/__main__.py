@@ -188,7 +188,8 @@ def select(cases: Sequence[Case], verb: str | None, name: str | None) -> list[Ca
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(prog="python -m benchmarks.fuzz",
+                                     description=__doc__.split("\n\n")[0])  # fmt: skip
     parser.add_argument("--quick", action="store_true", help="only the quick subset")
     parser.add_argument("--json", type=Path, help="write the failing cases here")
     parser.add_argument("--verb", help="only this verb's cases (ica: every ica sub-verb)")

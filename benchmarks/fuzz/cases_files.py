@@ -53,7 +53,8 @@ def crafted_pose_files(doc: dict, video_frames: int) -> list[tuple[str, bytes, s
         ("root position of 2 numbers", _json_bytes(_with(doc, ("poses", 0, "root_position_m"), [0, 0.9])), REFUSE),
         ("NaN root_orientation_deg beside root_quat_wxyz", _json_bytes(quat_nan), REFUSE),
         ("a zero root_quat_wxyz", _json_bytes(_with(doc, ("poses", 0, "root_quat_wxyz"), [0, 0, 0, 0])), REFUSE),
-        ("root_quat_wxyz 1e300", _json_bytes(_with(doc, ("poses", 0, "root_quat_wxyz"), [1e300, 1e300, 0, 0])), REFUSE),
+        # a direction: scaled to unit length it is a rotation (90 deg about x), so either way
+        ("root_quat_wxyz 1e300", _json_bytes(_with(doc, ("poses", 0, "root_quat_wxyz"), [1e300, 1e300, 0, 0])), ANY),
         ("weight 0", _json_bytes(_with(doc, ("poses", 0, "weight"), 0)), REFUSE),
         ("weight -1", _json_bytes(_with(doc, ("poses", 0, "weight"), -1)), REFUSE),
         ("weight 1e300", _json_bytes(_with(doc, ("poses", 0, "weight"), 1e300)), ANY),
