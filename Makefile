@@ -35,9 +35,10 @@ xvfb:
 demo: $(VENV)/.installed
 	$(BIN)/hitogata demo --out demo_out
 
+# the tests run on every core (pytest-xdist), a test module's tests on one worker
 test: $(VENV)/.installed-test xvfb
 	$(BIN)/ruff check .
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n auto --dist loadscope
 
 lint: $(VENV)/.installed-test
 	$(BIN)/ruff check .
