@@ -142,11 +142,11 @@ def numeric_cases(s: _Suite) -> None:
 
 MUTATION_PLAN: tuple[tuple[str, int, tuple[str, ...]], ...] = (
     ("motion", 50, ("info", "export", "torques", "render")),
-    ("motion_csv", 20, ("info", "export")),
-    ("motion_json", 20, ("info", "export")),
+    ("motion_csv", 50, ("info", "export")),
+    ("motion_json", 50, ("info", "export")),
     ("bvh", 50, ("import",)),
-    ("amc", 34, ("import",)),
-    ("asf", 16, ("import",)),
+    ("amc", 50, ("import",)),
+    ("asf", 50, ("import",)),
     ("poses", 50, ("estimate",)),
     ("story", 50, ("interpolate",)),
     ("camera", 50, ("render", "render", "render", "render", "synth")),
@@ -154,9 +154,9 @@ MUTATION_PLAN: tuple[tuple[str, int, tuple[str, ...]], ...] = (
     ("yaml", 50, ("camera",)),
     ("ica", 50, ("ica isolate", "interpolate", "ica isolate", "ica edit")),
     ("landmarks", 50, ("keyframes",)),
-    ("map", 20, ("import",)),
-    ("video", 10, ("landmarks",)),
-    ("curve", 10, ("ica edit",)),
+    ("map", 50, ("import",)),
+    ("video", 50, ("landmarks",)),
+    ("curve", 50, ("ica edit",)),
 )
 """(kind, mutations in the full suite, the verbs they go to in turn)."""
 
