@@ -144,6 +144,10 @@ class MotionICA:
         if not np.isfinite(np.asarray(ts, dtype=np.float64)).all():
             raise InputError("ICA train_signals have a non-finite value")
         tl = np.array([len(ts)]) if self.train_lengths is None else self.train_lengths
+        tl_f = np.asarray(tl, dtype=np.float64)
+        counts = np.isfinite(tl_f).all() and (tl_f == np.round(tl_f)).all()
+        if not (counts and (tl_f >= 0).all() and (tl_f <= 2**40).all()):
+            raise InputError("ICA train_lengths must be counts of frames")
         object.__setattr__(self, "train_signals", readonly(np.reshape(ts, (-1, n))))
         object.__setattr__(self, "train_lengths", readonly(tl, np.int64))
         if self.fun not in FUNS:

@@ -148,7 +148,9 @@ class Camera:
         pos = _readonly(self.position, (3,))
         if not (np.isfinite(rot).all() and np.isfinite(pos).all()):
             raise InputError("camera rotation and position must be finite")
-        if np.abs(rot.T @ rot - np.eye(3)).max() > _ROT_TOL or np.linalg.det(rot) < 0:
+        with np.errstate(all="ignore"):  # huge entries overflow: refused below
+            off = np.abs(rot.T @ rot - np.eye(3)).max()
+        if not off <= _ROT_TOL or np.linalg.det(rot) < 0:
             raise InputError(
                 "camera rotation must be a proper rotation matrix (orthonormal, det +1)"
             )

@@ -69,9 +69,12 @@ class Asf:
 
 def _floats(tokens: list[str], where: str) -> np.ndarray:
     try:
-        return np.array([float(t) for t in tokens])
+        values = np.array([float(t) for t in tokens])
     except ValueError:
         raise InputError(f"{where}: expected numbers, got {' '.join(tokens)!r}") from None
+    if not np.isfinite(values).all():
+        raise InputError(f"{where}: a value is not finite ({' '.join(tokens)!r})")
+    return values
 
 
 def parse_asf_text(text: str, where: str = "ASF") -> Asf:
