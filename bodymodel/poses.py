@@ -173,7 +173,8 @@ def parse_poses(doc: object, source: str = "poses") -> PoseSet:
             big = np.abs(quat).max()
             if not big > 1e-9:
                 raise InputError(f"{where}: root_quat_wxyz is zero")
-            quat = quat / big  # no overflow in the norm, whatever the scale
+            if big > 1e150:
+                quat = quat / big  # so that the norm does not overflow
             q[ROOT_QUAT] = quat / np.linalg.norm(quat)
         elif "root_orientation_deg" in entry:
             ypr = _vector(entry["root_orientation_deg"], 3, f"{where} root_orientation_deg")
