@@ -109,7 +109,6 @@ class OutputSet:
     def __init__(self, paths: Iterable[str | os.PathLike], force: bool, *,
                  folders: dict[str | os.PathLike, Iterable[str]] | None = None,
                  suffixes: tuple[str, ...] | None = None) -> None:  # fmt: skip
-        self.force = force
         self.files = [check_output_path(p, suffixes) for p in paths]
         self.folders: dict[Path, tuple[str, ...]] = {}
         for folder, names in (folders or {}).items():
@@ -253,11 +252,3 @@ def load_json(path: str | os.PathLike) -> object:
     except ValueError as exc:  # an integer of thousands of digits
         raise InputError(f"{p}: {exc}") from None
 
-
-def numeric_array(value: object, what: str) -> np.ndarray:
-    """``value`` as a float64 array, or InputError naming ``what`` when it holds no numbers
-    (strings, objects)."""
-    arr = np.asarray(value)
-    if arr.dtype.kind not in "biuf":
-        raise InputError(f"{what} must hold numbers, not {arr.dtype.name} values")
-    return arr.astype(np.float64)

@@ -19,6 +19,7 @@ import math
 import os
 
 from bodymodel.errors import InputError
+from bodymodel.skeleton import NQ
 
 FPS_OPTION = (0.1, 10_000.0)
 """Frame rates (fps) an option may ask for."""
@@ -69,8 +70,8 @@ def check_allocation(n_bytes: float, what: str) -> None:
         )
 
 
-MOTION_BYTES_PER_FRAME = 37 * 8 * 8
-"""Working bytes per frame of a motion job: qpos (37 float64) and about seven copies
+MOTION_BYTES_PER_FRAME = NQ * 8 * 8
+"""Working bytes per frame of a motion job: qpos (NQ float64) and about seven copies
 (velocities, accelerations, splines, signals, the output)."""
 
 

@@ -152,8 +152,3 @@ def remove_all() -> None:
     for path in paths:
         discard(path)
 
-
-def listed() -> list[Path]:
-    """The temporaries not yet published or removed (for tests)."""
-    with _LOCK:
-        return list(_PATHS)

@@ -19,24 +19,21 @@ Run from the repository root::
 from __future__ import annotations
 
 import argparse
-import contextlib
 import json
 import os
-import shutil
 import signal
-import subprocess
 import sys
 import tempfile
 import threading
 import time
 from collections import Counter
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 
 from benchmarks.fuzz.fixtures import build_fixtures
 from benchmarks.fuzz.rules import CLASS_HELP, CLASSES, Case, StepResult, snapshot
-from benchmarks.fuzz.runner import Zygote, run_case, wipe
+from benchmarks.fuzz.runner import Zygote, run_case, wipe, xvfb
 from benchmarks.fuzz.suite import all_cases, quick_cases
 
 SHORT = {
@@ -109,27 +106,6 @@ def table(outcomes: Sequence[tuple[Case, list[StepResult]]]) -> str:
     text.insert(len(text) - 1, "-" * len(text[0]))
     legend = [f"  {SHORT[c]:8} {c}: {CLASS_HELP[c]}" for c in CLASSES]
     return "\n".join([*text, "", "classes (a case counts once in each it shows):", *legend])
-
-
-@contextlib.contextmanager
-def xvfb() -> Iterator[str | None]:
-    """An Xvfb display for ``hitogata view`` while the suite runs (None without Xvfb)."""
-    if shutil.which("Xvfb") is None:
-        yield None
-        return
-    read_fd, write_fd = os.pipe()
-    proc = subprocess.Popen(
-        ["Xvfb", "-displayfd", str(write_fd), "-screen", "0", "1024x768x24", "-nolisten", "tcp"],
-        pass_fds=(write_fd,), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-    )  # fmt: skip
-    os.close(write_fd)
-    try:
-        with os.fdopen(read_fd) as f:
-            number = f.readline().strip()
-        yield f":{number}" if number else None
-    finally:
-        proc.terminate()
-        proc.wait(timeout=10)
 
 
 def run_all(cases: Sequence[Case], root: Path, jobs: int, display: str | None,

@@ -18,7 +18,7 @@ import signal
 import subprocess
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 
 from benchmarks.fuzz.paths import REPO
@@ -367,3 +367,25 @@ def _check_cache(cache: Path, classes: list[str], detail: str) -> tuple[list[str
 def wipe(path: Path) -> None:
     """Remove a case's folder, whatever it holds."""
     shutil.rmtree(path, ignore_errors=True)
+
+
+@contextlib.contextmanager
+def xvfb() -> Iterator[str | None]:
+    """An Xvfb display, ``":N"``, while the body runs: for ``hitogata view`` (None without
+    Xvfb on PATH, or when it reports no display number)."""
+    if shutil.which("Xvfb") is None:
+        yield None
+        return
+    read_fd, write_fd = os.pipe()
+    proc = subprocess.Popen(
+        ["Xvfb", "-displayfd", str(write_fd), "-screen", "0", "1024x768x24", "-nolisten", "tcp"],
+        pass_fds=(write_fd,), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+    )  # fmt: skip
+    os.close(write_fd)
+    try:
+        with os.fdopen(read_fd) as f:
+            number = f.readline().strip()
+        yield f":{number}" if number else None
+    finally:
+        proc.terminate()
+        proc.wait(timeout=10)

@@ -133,20 +133,22 @@ class H264Writer(FrameWriter):
         try:
             self._gen.send(np.ascontiguousarray(frame))
         except OSError as exc:  # ffmpeg stopped: a full disk, a rate it refuses
-            detail = " ".join(str(exc).split())[-200:]
-            raise HitogataError(f"ffmpeg stopped while writing {self.path}: {detail}") from None
+            raise self._failure("stopped while writing", exc) from None
 
     def close(self) -> None:
         try:
             try:
                 self._gen.close()
             except OSError as exc:
-                detail = " ".join(str(exc).split())[-200:]
-                raise HitogataError(f"ffmpeg failed to finish {self.path}: {detail}") from None
-            drop_cleanup(self)
+                raise self._failure("failed to finish", exc) from None
             publish(self._tmp, self.path)
         finally:
             self.abort()
+
+    def _failure(self, what: str, exc: OSError) -> HitogataError:
+        """One line saying what ffmpeg did, with the end of its own message."""
+        detail = " ".join(str(exc).split())[-200:]
+        return HitogataError(f"ffmpeg {what} {self.path}: {detail}")
 
     def _stop(self) -> None:
         """End ffmpeg, whatever state it is in (without imageio-ffmpeg's warning that

@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from benchmarks.fuzz.runner import xvfb
 from bodymodel.body import get_body
 from bodymodel.formats.motion_files import save_motion
 from bodymodel.motion import Motion
@@ -85,21 +86,6 @@ def test_no_display_is_one_line_exit_2(tmp_path) -> None:
     assert proc.stderr.count("\n") == 1 and "no display" in proc.stderr
 
 
-def _start_xvfb() -> tuple[subprocess.Popen, str]:
-    read_fd, write_fd = os.pipe()
-    xvfb = subprocess.Popen(
-        ["Xvfb", "-displayfd", str(write_fd), "-screen", "0", "1024x768x24", "-nolisten", "tcp"],
-        pass_fds=(write_fd,), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-    )  # fmt: skip
-    os.close(write_fd)
-    with os.fdopen(read_fd) as f:
-        number = f.readline().strip()
-    if not number:
-        xvfb.kill()
-        pytest.fail("Xvfb did not report a display number")
-    return xvfb, f":{number}"
-
-
 def _screenshot(display: str, path: Path) -> np.ndarray:
     """The whole X screen, grabbed with the ffmpeg that imageio-ffmpeg ships (x11grab)."""
     import imageio.v3 as iio
@@ -124,47 +110,47 @@ def _xdotool(display: str, *args: str) -> str:
 def test_viewer_under_xvfb_plays_and_keys_change_the_frame(tmp_path) -> None:
     save_motion(tmp_path / "m.npz", _motion(300))
     record = tmp_path / "frames.json"
-    xvfb, display = _start_xvfb()
-    viewer = None
-    try:
-        env = dict(os.environ, DISPLAY=display)
-        viewer = subprocess.Popen(
-            [sys.executable, "-m", "hitogata", "view", str(tmp_path / "m.npz"), "--loop",
-             "--exit-after", "9", "--frames-to-file", str(record)],
-            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-        )  # fmt: skip
-        window = ""
-        deadline = time.monotonic() + 60
-        while not window and time.monotonic() < deadline and viewer.poll() is None:
-            window = _xdotool(display, "search", "--name", "MuJoCo").split("\n")[0]
-            time.sleep(0.3)
-        assert window, f"no viewer window: {viewer.stderr.read() if viewer.poll() else ''}"
-        # let it play: wait until the screen has changed twice between grabs (a loaded
-        # machine can take seconds to draw the first frames, and the first change can be
-        # that first drawing, still at frame 0; a fixed wait then flakes)
-        last = _screenshot(display, tmp_path / "w.png").astype(int)
-        changes, deadline = 0, time.monotonic() + 30
-        while changes < 2 and time.monotonic() < deadline:
+    with xvfb() as display:
+        if display is None:
+            pytest.fail("Xvfb did not report a display number")
+        viewer = None
+        try:
+            env = dict(os.environ, DISPLAY=display)
+            viewer = subprocess.Popen(
+                [sys.executable, "-m", "hitogata", "view", str(tmp_path / "m.npz"), "--loop",
+                 "--exit-after", "9", "--frames-to-file", str(record)],
+                env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+            )  # fmt: skip
+            window = ""
+            deadline = time.monotonic() + 60
+            while not window and time.monotonic() < deadline and viewer.poll() is None:
+                window = _xdotool(display, "search", "--name", "MuJoCo").split("\n")[0]
+                time.sleep(0.3)
+            assert window, f"no viewer window: {viewer.stderr.read() if viewer.poll() else ''}"
+            # let it play: wait until the screen has changed twice between grabs (a loaded
+            # machine can take seconds to draw the first frames, and the first change can be
+            # that first drawing, still at frame 0; a fixed wait then flakes)
+            last = _screenshot(display, tmp_path / "w.png").astype(int)
+            changes, deadline = 0, time.monotonic() + 30
+            while changes < 2 and time.monotonic() < deadline:
+                time.sleep(0.5)
+                shot = _screenshot(display, tmp_path / "w.png").astype(int)
+                changes += int(np.abs(shot - last).any())
+                last = shot
             time.sleep(0.5)
-            shot = _screenshot(display, tmp_path / "w.png").astype(int)
-            changes += int(np.abs(shot - last).any())
-            last = shot
-        time.sleep(0.5)
-        _xdotool(display, "windowfocus", window)
-        for key in ("space", "Right", "Right", "Right"):
-            _xdotool(display, "key", key)
-            time.sleep(0.6)
-        shot_a = _screenshot(display, tmp_path / "a.png")
-        _xdotool(display, "key", "Home")
-        time.sleep(1.0)
-        shot_b = _screenshot(display, tmp_path / "b.png")
-        _, err = viewer.communicate(timeout=60)
-        assert viewer.returncode == 0, err
-    finally:
-        if viewer is not None and viewer.poll() is None:
-            viewer.kill()
-        xvfb.terminate()
-        xvfb.wait(timeout=10)
+            _xdotool(display, "windowfocus", window)
+            for key in ("space", "Right", "Right", "Right"):
+                _xdotool(display, "key", key)
+                time.sleep(0.6)
+            shot_a = _screenshot(display, tmp_path / "a.png")
+            _xdotool(display, "key", "Home")
+            time.sleep(1.0)
+            shot_b = _screenshot(display, tmp_path / "b.png")
+            _, err = viewer.communicate(timeout=60)
+            assert viewer.returncode == 0, err
+        finally:
+            if viewer is not None and viewer.poll() is None:
+                viewer.kill()
     rec = json.loads(record.read_text())
     keys = [(k, f) for _, k, f in rec["keys"]]
     assert [k for k, _ in keys] == ["pause", "right", "right", "right", "home"], keys
