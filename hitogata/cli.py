@@ -11,7 +11,6 @@ import argparse
 import importlib
 import os
 import pkgutil
-import signal
 import sys
 import warnings
 from collections.abc import Sequence
@@ -54,46 +53,54 @@ def main(argv: Sequence[str] | None = None) -> int:
     error (one line, and the traceback with ``--debug``); 130 and 143 interrupted by
     SIGINT and SIGTERM, with no output left half-written.
     """
+    args = None  # None until the command line is parsed
     try:
         with signals.unwinding():
             args = build_parser().parse_args(argv)
-    except (signals.Interrupted, KeyboardInterrupt) as exc:
-        code = exc.exit_code if isinstance(exc, signals.Interrupted) else 130
-        _say(": interrupted while starting")
-        return code
-    verb = getattr(args, "verb", args.command)
-    try:
-        with signals.unwinding():
             return _run(args)
-    except HitogataError as exc:
-        if args.debug:
-            raise
-        _say(f"{verb}: error: {exc}")
-        return 2
     except (signals.Interrupted, KeyboardInterrupt) as exc:
-        if not isinstance(exc, signals.Interrupted):
-            exc = signals.Interrupted(signal.SIGINT)
-        _say(f"{verb}: interrupted by {exc.name}; no output was left half-written")
-        return exc.exit_code
+        return _interrupted(args, signals.Interrupted.of(exc))
+    except HitogataError as exc:
+        if args is None or args.debug:  # a fault while building the parser: show it
+            raise
+        _say(f"{_verb(args)}: error: {exc}")
+        return 2
     except BrokenPipeError:
         # stdout closed early (``hitogata info M.npz | head``): stop quietly
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 1
     except MemoryError:
-        if args.debug:
+        if args is None or args.debug:
             raise
-        _say(f"{verb}: error: not enough memory for this job (try fewer frames, a smaller "
+        _say(f"{_verb(args)}: error: not enough memory for this job (try fewer frames, a smaller "
              "--scale or a lower --fps)")  # fmt: skip
         return 2
     except Exception as exc:
-        if args.debug:
+        stop = signals.Interrupted.behind(exc)
+        if stop is not None:
+            return _interrupted(args, stop)
+        if args is None or args.debug:
             raise
-        _say(f"{verb}: internal error: {type(exc).__name__}: {exc} (rerun with --debug for "
+        _say(f"{_verb(args)}: internal error: {type(exc).__name__}: {exc} (rerun with --debug for "
              "the traceback, and please report it)")  # fmt: skip
         return 1
     finally:
         with signals_held():
             remove_all()
+
+
+def _interrupted(args: argparse.Namespace | None, stop: signals.Interrupted) -> int:
+    """Say that ``stop`` came (while starting, when ``args`` is None); its exit code."""
+    if args is None:
+        _say(": interrupted while starting")
+    else:
+        _say(f"{_verb(args)}: interrupted by {stop.name}; no output was left half-written")
+    return stop.exit_code
+
+
+def _verb(args: argparse.Namespace) -> str:
+    """The verb as errors name it: ``render``, ``ica fit``."""
+    return getattr(args, "verb", args.command)
 
 
 def _say(line: str) -> None:

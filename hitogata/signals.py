@@ -46,6 +46,23 @@ class Interrupted(BaseException):
         """130 for SIGINT, 143 for SIGTERM."""
         return 128 + self.signum
 
+    @classmethod
+    def of(cls, exc: BaseException) -> Interrupted:
+        """``exc`` itself, or SIGINT's for Python's own ``KeyboardInterrupt``."""
+        return exc if isinstance(exc, Interrupted) else cls(signal.SIGINT)
+
+    @classmethod
+    def behind(cls, exc: BaseException) -> Interrupted | None:
+        """The interruption ``exc`` comes from, if any: a signal during the import of a
+        compiled module surfaces as that module's ``ImportError``, caused by it."""
+        seen = 0
+        cause: BaseException | None = exc
+        while cause is not None and seen < 32:
+            if isinstance(cause, (Interrupted, KeyboardInterrupt)):
+                return cls.of(cause)
+            cause, seen = cause.__cause__ or cause.__context__, seen + 1
+        return None
+
 
 def _in_finalizer(frame: FrameType | None) -> bool:
     """Whether ``frame`` runs inside a ``__del__`` (where an exception is only printed)."""
@@ -95,9 +112,7 @@ def unwinding() -> Iterator[None]:
         yield
         return
     old = {s: signal.getsignal(s) for s in SIGNALS}
-    for s, handler in old.items():
-        if handler is not signal.SIG_IGN:
-            signal.signal(s, _on_signal)
+    install()
     try:
         yield
     finally:
